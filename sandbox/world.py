@@ -29,7 +29,7 @@ through joints with `max_bias = 0` and a capped `max_force`, so bodies have real
     Sequential impulses move a 0.05 kg body between a 24.5 kg base and a 70 kg person by about
     m_stick/m_body of the error per iteration, so the pins and the wrist limit would open by
     centimetres; 1 kg and 0.5 kg m^2 hold them to a few mm, and the extra inertia costs under
-    about 1 N at walking accelerations (about 1 m/s^2, 1 rad/s^2), against 80 N of drive.
+    about 1 N at walking accelerations (about 1 m/s^2, 1 rad/s^2), against 120 N of drive.
   * static: obstacles (box, circle, polygon), scene walls and, when `workspace.walls`, four
     walls on the workspace boundary. The stick meets only static shapes; robot and person also
     meet each other.

@@ -42,11 +42,11 @@ class WorldConfig:
     base_size: tuple[float, float] = (0.34, 0.33)  # m, footprint along x (heading) and y
     robot_mass: float = 24.5  # kg, Stretch 2
     robot_max_force: float = 100.0  # N, drive and lateral grip of the wheels (~0.4 m g)
-    robot_max_torque: float = 40.0  # N m, yaw torque of the base (> 80 N x 0.4 m arm pull)
+    robot_max_torque: float = 40.0  # N m, yaw torque of the base (> 120 N x 0.3 m wrist offset)
     person_radius: float = 0.2  # m, body circle
     person_mass: float = 70.0  # kg
     person_max_speed: float = 1.2  # m/s, commands are clipped to this walking speed
-    person_max_force: float = 80.0  # N, most the person's legs push with to follow a command
+    person_max_force: float = 120.0  # N, a firm pull on a carried object (> the robot's grip)
     person_response_time: float = 0.12  # s, time constant of the person's velocity tracking
     person_turn_rate: float = 4.0  # rad/s, how fast the heading turns to the walking direction
     grasp_max_force: float = 200.0  # N, most a grasp (wrist or hand) holds before it slips

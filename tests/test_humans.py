@@ -87,6 +87,23 @@ def test_committed_keeps_its_side_whatever_the_robot_does() -> None:
     assert lateral_cmd(ticks, 0.5, 4.0) > 0.05
 
 
+def test_committed_leads_the_stick_over_to_its_side() -> None:
+    # side by side, the robot's end on the LEFT of the axis and a robot driving straight on:
+    # the person committed to RIGHT holds back and drags the robot's end over to their side
+    def wrist_x(k) -> float:  # type: ignore[no-untyped-def]
+        return float(k.truth["stick_ends"][0])
+
+    led = run(CommittedHuman("right"), Scripted(0.2), start="side", seconds=4.0)
+    free = run(CommittedHuman("right", lead_over=False), Scripted(0.2), start="side", seconds=4.0)
+    assert wrist_x(led[-1]) < wrist_x(led[0]) - 0.3  # the robot's end moved toward -x
+    assert abs(wrist_x(free[-1]) - wrist_x(free[0])) < 0.1  # it holds its line otherwise
+    assert lateral_cmd(led, 0.5, 4.0) < -0.2  # walking across toward their side
+    # meanwhile they stay abreast of the robot's end instead of walking ahead toward the box
+    assert led[-1].obs.tf_map_human[1] > free[-1].obs.tf_map_human[1] + 0.5
+    assert abs(led[-1].obs.tf_map_human[1] - led[-1].truth["stick_ends"][1]) < 0.3
+    assert lateral_cmd(free, 0.5, 4.0) > -0.1
+
+
 def test_switcher_switches_once() -> None:
     person = SwitcherPerson(SwitcherConfig(first="left", switch_distance=1.2))
     ticks = run(person, Scripted(0.25), seconds=6.0)

@@ -306,12 +306,6 @@ def test_commands_always_within_bounds(
 # -- the lab, with the simulated world ------------------------------------------------------------
 TRIALS = [(s, side) for s in ("side", "behind", "front") for side in ("left", "right")]
 KNOWN = {  # the released controller with this person on the real Stretch; see the report
-    ("side", "right"): "side by side the stick is across the axis and the robot, stronger, "
-    "holds its end: the person can only swing it (their velocity along -y or +y, a neutral "
-    "bin), and at rest any turn of the base swings the object, rigid with it, toward +x, so "
-    "LEFT is the cheaper way to lower the entropy from the first tick; a RIGHT plan needs the "
-    "person's velocity in the W or SW bin for seconds, which the stick does not allow: the "
-    "team stalls with the robot at the workspace edge",
     ("behind", "right"): "directly behind the robot the stick sits 0.10 rad from the wrist's "
     "256.5 deg stop: a step to the person's right, or a right turn of the base, locks it, and "
     "the person, who does not shove the robot round, is led past on the LEFT (with the stop "

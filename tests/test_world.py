@@ -189,17 +189,21 @@ def test_out_of_bounds_when_the_stick_leaves_the_floor_area():
 
 
 def test_dropped_when_a_weak_grasp_gives_way_in_a_tug():
-    cfg = WorldConfig(grasp_max_force=40.0)  # the person's legs (80 N) beat this grip
+    cfg = WorldConfig(grasp_max_force=40.0)  # the person's legs (120 N) beat this grip
     w = World(scene(size=20.0), "s", cfg)
     run(w, 5.0, robot=(0.3, 0.0), person=lambda w: (0.0, 1.2))  # walks away from the robot
     assert w.outcome is not None and w.outcome.kind == "dropped"
     assert "stretched" in w.outcome.cause and "drop_stretch 0.05 m" in w.outcome.cause
-    w = World(scene(size=20.0), "s")  # the default grasp holds: the person is dragged along
+    # the default grasp holds, and the person, stronger than the wheels' grip, drags the robot
+    w = World(scene(size=20.0), "s")
     run(w, 6.0, robot=(0.3, 0.0), person=lambda w: (0.0, 1.2))
-    y6 = w.person_xy[1]
+    person6, robot6 = w.person_xy[1], w.robot_xy[1]
     run(w, 4.0, robot=(0.3, 0.0), person=lambda w: (0.0, 1.2))
-    assert w.outcome is None and w.person_xy[1] < y6 - 0.8
-    assert w.person_drive_force == pytest.approx(80.0) and w.wrist_stretch < 0.005
+    assert w.outcome is None and w.wrist_stretch < 0.005
+    assert w.person_xy[1] > person6 + 3.0 and w.robot_xy[1] > robot6 + 3.0
+    # at a steady drag the pull balances the wheels' grip, below the person's cap
+    assert w.person_drive_force == pytest.approx(WorldConfig().robot_max_force, rel=0.05)
+    assert w.person_drive_force < WorldConfig().person_max_force
 
 
 def test_failure_wins_over_goal_in_the_same_tick():

@@ -26,9 +26,18 @@ faster, leaning on it); across it they walk freely, swinging the stick round the
 When the robot carries the stick toward the other side of an obstacle not yet passed they pull:
 along the stick, away from the wrist, they walk up to `pull_speed` faster than the robot's end.
 Their drive is force-limited (the world turns a velocity error into at most m|dv|/tau of force,
-capped by `WorldConfig.person_max_force`) and the robot is stronger, so a pull is felt through
-the stick and shows in their velocity where the stick lets it (across it, swinging), which the
-robot's inference reads; it never drags the robot. At a wrist yaw stop the stick is rigid with
+capped by `WorldConfig.person_max_force`), so a gentle pull is felt through the stick and shows
+in their velocity where the stick lets it (across it, swinging), which the robot's inference
+reads; it does not drag the robot.
+
+Who leads the stick over. While the robot's end is behind an obstacle not yet passed and not yet
+clear of it on their side, a person abreast of that end or ahead of it does not walk on toward
+the goal, which would carry the stick into the obstacle: they step across toward their side and
+pull the robot's end over, firmly (`insist_speed`, the whole of `person_max_force`, which beats
+the grip of the robot's wheels), so the robot is dragged their way and their velocity shows
+where they are going. Side by side with the robot on the other side, this is how a person who
+has made up their mind takes the team their way. A person further than `LEAD_FROM` behind the
+robot's end lets it lead. At a wrist yaw stop the stick is rigid with
 the base and a step across it would shove the robot round: there they keep the robot's pace
 across the stick too (up to `lead_speed`), as a person feels the stick go stiff. While the stick
 or their body comes within `stick_clearance` of an obstacle they bend their path toward their
@@ -68,6 +77,7 @@ ARC_ROOM = 0.05  # m, room beyond personal_space a swing ahead must leave
 ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
 TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
 WRONG_WAY = 0.02  # m/s, sideways speed of the robot's end toward the other side that counts
+LEAD_FROM = 0.3  # m a person may be behind the robot's end, along the axis, and still lead it
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +104,9 @@ class CommittedConfig:
         pull_speed: while the robot carries the stick toward the other side, how much faster
             than the robot's end the person walks away from it along the stick, m/s (a pull of
             about m * pull_speed / tau: 0.05 m/s is about 30 N for 70 kg and tau = 0.12 s).
+        insist_speed: while they lead the robot's end over to their side, how much faster than
+            it they walk away from it along the stick, m/s (0.3 m/s asks for about 175 N, so
+            they pull with all of `WorldConfig.person_max_force`).
     """
 
     preferred_speed: float = 0.7  # m/s
@@ -107,6 +120,7 @@ class CommittedConfig:
     body_radius: float = 0.2  # m
     personal_space: float = 0.1  # m
     pull_speed: float = 0.05  # m/s
+    insist_speed: float = 0.3  # m/s
 
     def __post_init__(self) -> None:
         for name in ("preferred_speed", "max_accel", "waypoint_radius"):
@@ -122,6 +136,7 @@ class CommittedConfig:
             "body_radius",
             "personal_space",
             "pull_speed",
+            "insist_speed",
         ):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
@@ -142,9 +157,13 @@ class CommittedHuman:
     Args:
         side: "left", "right" or "random".
         config: walking parameters.
+        lead_over: whether they drag the robot's end over to their side (see "Who leads the
+            stick over" in the module docstring); the responsive person walks without it.
     """
 
-    def __init__(self, side: str = "left", config: CommittedConfig | None = None) -> None:
+    def __init__(
+        self, side: str = "left", config: CommittedConfig | None = None, lead_over: bool = True
+    ) -> None:
         if side not in SIDES:
             raise UnknownNameError(
                 f"unknown side {side!r} for committed; expected one of: {', '.join(SIDES)}"
@@ -152,6 +171,7 @@ class CommittedHuman:
         self.side = side
         self.name = f"committed:{side}"
         self.config = config or CommittedConfig()
+        self.lead_over = lead_over
         self.chosen = side if side != "random" else "left"
         self.waypoints: list[tuple[float, float, float, float]] = []  # x, y, dir x, dir y
         self._passes: list[Pass] = []  # furthest from the goal first
@@ -230,7 +250,9 @@ class CommittedHuman:
         ux, uy = self._direction(obs, sc, hx, hy)
         if ux or uy:
             ux, uy = self._steer(obs, sc, ux, uy)
-            vx, vy = self._pace(obs, sc, cfg.preferred_speed * ux, cfg.preferred_speed * uy)
+            ux, uy, leading = self._lead_across(obs, sc, ux, uy)
+            vx, vy = self._pace(obs, sc, cfg.preferred_speed * ux, cfg.preferred_speed * uy,
+                                leading)  # fmt: skip
         else:  # following: the robot's end's pace, the stick trailing straight
             _, _, vx, vy = self._wrist(obs, sc)
         dt = max(0.0, obs.t - self._t)
@@ -320,7 +342,34 @@ class CommittedHuman:
                 ux, uy = ux + w * p.nx, uy + w * p.ny
         return unit(ux, uy)
 
-    def _pace(self, obs: Observation, sc: Scene, vx: float, vy: float) -> tuple[float, float]:
+    def _lead_across(
+        self, obs: Observation, sc: Scene, ux: float, uy: float
+    ) -> tuple[float, float, bool]:
+        """Lead the stick over: while the robot's end is behind the active obstacle and not yet
+        clear of it on their side, a person abreast of that end or ahead of it (not more than
+        `LEAD_FROM` behind it) takes no step toward the goal: they walk across toward their
+        side, pulling the robot's end over at up to `insist_speed`. Returns the direction and
+        whether they are leading the stick over."""
+        if not self.lead_over:
+            return ux, uy, False
+        hx, hy, _ = obs.tf_map_human
+        p = self._active(hx, hy)
+        if p is None:
+            return ux, uy, False
+        wx, wy, _, _ = self._wrist(obs, sc)
+        clear = (wx - p.cx) * p.nx + (wy - p.cy) * p.ny > p.extent + self.config.personal_space
+        w_along = p.along(wx, wy)
+        if clear or w_along > 0.0 or p.along(hx, hy) < w_along - LEAD_FROM:
+            return ux, uy, False
+        fwd = ux * p.dx + uy * p.dy
+        if fwd > 0.0:
+            ux, uy = ux - fwd * p.dx, uy - fwd * p.dy
+        ux, uy = unit(ux + p.nx, uy + p.ny)
+        return ux, uy, True
+
+    def _pace(
+        self, obs: Observation, sc: Scene, vx: float, vy: float, leading: bool = False
+    ) -> tuple[float, float]:
         """What the stick lets them walk of `(vx, vy)`: along it within `lead_speed` of the
         robot's end's speed (`pull_speed` away from it while the robot heads for the other
         side of the obstacle), and at a wrist stop the robot's pace across it too."""
@@ -331,6 +380,8 @@ class CommittedHuman:
         lead = cfg.lead_speed
         p = self._active(hx, hy)
         pull = max(lead, cfg.pull_speed) if p is not None and self._wrong_way(p, wvx, wvy) else lead
+        if leading:
+            pull = max(pull, cfg.insist_speed)
         along = (vx - wvx) * ax + (vy - wvy) * ay
         excess = along - pull if along > pull else along + lead if along < -lead else 0.0
         vx, vy = vx - excess * ax, vy - excess * ay
