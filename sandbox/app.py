@@ -21,6 +21,7 @@ import pygame
 
 from agents.registry import AGENTS
 from sandbox import input as inp
+from sandbox.ui.camera import Camera
 from sandbox.ui.hud import (
     HudState,
     draw_banner,
@@ -95,7 +96,8 @@ class App:
         self.frame_cpu_ms: list[float] = []  # CPU time of this thread in it (load-independent)
         self.period_ms: list[float] = []
         self._drag: tuple[int, int] | None = None
-        self._full_until, self._last_cam = 0, None
+        self._full_until = 0
+        self._last_cam: Camera | None = None
         self._layout()
         if tour is not None:
             self._apply_page(tour.page)

@@ -127,7 +127,7 @@ class ReplayTrack:
         i = int(np.clip(i, 0, self.n - 1))
         rec = self.rec
         obs = Observation.from_row(float(self.t[i]), [float(x) for x in rec.obs[i]])
-        truth = {}
+        truth: dict[str, float | tuple[float, ...]] = {}
         for k, arr in rec.truth.items():
             v = arr[i]
             if np.ndim(v) == 0:

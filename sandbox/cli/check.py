@@ -28,14 +28,15 @@ def run(args: argparse.Namespace) -> int:
     if not (run_dir / "meta.json").is_file():
         raise RecordingError(f"{run_dir}: no meta.json (not a run directory)")
     meta = json.loads((run_dir / "meta.json").read_text(encoding="utf-8"))
-    tmp = None if args.keep else tempfile.mkdtemp(prefix="check_")
+    keep: str | None = args.keep
+    out_dir = keep or tempfile.mkdtemp(prefix="check_")
     try:
-        new = resimulate(run_dir, args.keep or tmp)
+        new = resimulate(run_dir, out_dir)
         columns = (meta.get("columns") or {}).get("obs")
         n, mismatch = compare_runs(run_dir, new, columns)
     finally:
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
+        if not keep:
+            shutil.rmtree(out_dir, ignore_errors=True)
     if args.json:
         out = {
             "run_dir": str(run_dir),

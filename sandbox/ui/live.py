@@ -137,7 +137,7 @@ class LiveTrial:
 
     def next_robot(self, direction: int) -> list[str]:
         """Start a trial with the next (or previous) controller that can run here; notices."""
-        notes = []
+        notes: list[str] = []
         i = self.cycle.index(self.robot) if self.robot in self.cycle else 0
         for _ in range(len(self.cycle)):
             i = (i + direction) % len(self.cycle)

@@ -73,7 +73,7 @@ class View:
 
     scene: Scene
     overlays: Overlays = field(default_factory=Overlays)
-    trail: Sequence[tuple[float, float]] = ()
+    trail: Sequence[tuple[float, float]] | np.ndarray = ()  # stick-centre path, (k, 2) m
     profile: str | None = None  # "reference" / "paper": which model the model overlay uses
     plan_dt: float = 0.25  # s per plan step, for the person's predicted path
 

@@ -218,7 +218,9 @@ def _write_gif(track: ReplayTrack, path: str, size: tuple[int, int], fps: float,
     images = []
     for surf in video_frames(track, size, fps, speed, overlays):
         rgb = Image.frombytes("RGB", size, pygame.image.tobytes(surf, "RGB"))
-        images.append(rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT, dither=0))
+        images.append(
+            rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        )
     images[0].save(path, save_all=True, append_images=images[1:], loop=0,
                    duration=round(1000 / fps), optimize=False)  # fmt: skip
     return len(images)

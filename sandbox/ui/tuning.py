@@ -140,6 +140,10 @@ class TunedAgent:
         """The wrapped agent's name."""
         return str(self.inner.name)
 
+    @name.setter
+    def name(self, value: str) -> None:
+        self.inner.name = value
+
     @property
     def config(self) -> Any:
         """The wrapped agent's current config."""
