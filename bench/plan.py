@@ -2,6 +2,7 @@
 
     python bench/plan.py                       # K = 100, 1000, 10000; 200 calls each
     python bench/plan.py --samples 100 --calls 500
+    python bench/plan.py --samples --lab-seeds 5   # only the lab trials, seeds 0..4
 
 For each K it times `agent.act(obs)` (the whole tick: velocity estimate, stick pose, belief,
 MPPI, the chosen plan's cost terms and the info for the HUD) for `icmpc` (reference profile),
@@ -10,6 +11,12 @@ the floor tool's numpy MPPI step (`../shared/tools/numpy_mppi_floor.py`, its `ic
 `vanilla` variants) at K = 100 and 1000. It prints medians, 90th percentiles and the ratio of
 each median to the floor's icmpc median. Figures on a loaded machine are noisy; interleaving
 keeps the ratios fair.
+
+Then it runs the lab trials of IC-MPC (reference profile) with a committed person, from each
+of the three starts and for each side, for `--lab-seeds` seeds (0 skips them), and prints each
+trial's outcome, the side the stick passed (winding number of its centre, |w| >= 1/4) and the
+most entropy after it passed. A trial counts when it ends at the goal, on the person's side,
+with that entropy below 0.1 bit.
 """
 
 from __future__ import annotations
@@ -38,6 +45,8 @@ ROBOTS = ("icmpc", "icmpc:paper", "vanilla", "vanilla:paper")
 FLOOR_MAX_K = 1000
 STATE0 = (1.0, 1.5, -math.pi / 2)  # the floor tool's robot pose
 HUMAN_VEL = (-0.05, -0.40)  # and person's velocity, m/s
+LAB_TRIALS = [(s, side) for s in ("side", "behind", "front") for side in ("left", "right")]
+DECIDED_BITS = 0.1  # entropy after the stick has passed the obstacle, bits
 
 
 def load_floor(path: Path) -> ModuleType | None:
@@ -104,12 +113,47 @@ def p90(xs: list[float]) -> float:
     return s[min(len(s) - 1, math.ceil(0.9 * len(s)) - 1)]
 
 
+def lab_trial(start: str, side: str, seed: int) -> tuple[str, str, float, bool]:
+    """One lab trial: (outcome, side passed, most entropy after passing, whether it counts)."""
+    from sandbox.trial import TrialSpec, build_trial
+
+    spec = TrialSpec(robot="icmpc", human=f"committed:{side}", start=start, out=None,
+                     max_time=40.0, seed=seed)  # fmt: skip
+    run = build_trial(spec)
+    run.reset()
+    w, h = 0.0, 0.0
+    while not run.done:
+        tick = run.step()
+        if tick.decided and "winding" in tick.info:
+            w = float(tick.info["winding"][0])
+            if abs(w) >= 0.25:
+                h = max(h, float(tick.info["entropy_bits"]))
+    passed = "left" if w <= -0.25 else "right" if w >= 0.25 else "-"
+    kind = run.outcome.kind if run.outcome is not None else "-"
+    return kind, passed, h, kind == "goal" and passed == side and h < DECIDED_BITS
+
+
+def lab(seeds: int) -> None:
+    print(f"lab: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
+          "outcome / side passed / most bits after passing")  # fmt: skip
+    ok = [0] * seeds
+    for start, side in LAB_TRIALS:
+        cells = []
+        for seed in range(seeds):
+            kind, passed, h, good = lab_trial(start, side, seed)
+            ok[seed] += good
+            cells.append(f"{kind:>13s} {passed:>5s} {h:4.2f}{'' if good else ' *'}")
+        print(f"  {start:6s} {side:5s} " + " | ".join(cells))
+    print("  trials that count, per seed: " + ", ".join(f"{n}/{len(LAB_TRIALS)}" for n in ok))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, nargs="+", default=[100, 1000, 10000])
+    ap.add_argument("--samples", type=int, nargs="*", default=[100, 1000, 10000])
     ap.add_argument("--calls", type=int, default=200)
     ap.add_argument("--warmup", type=int, default=20)
     ap.add_argument("--floor", type=Path, default=FLOOR, help="path of numpy_mppi_floor.py")
+    ap.add_argument("--lab-seeds", type=int, default=3, help="seeds of the lab trials (0: none)")
     a = ap.parse_args(argv)
     floor = load_floor(a.floor)
     print(f"numpy {np.__version__}, T=15, {a.calls} interleaved calls per case, median / p90 ms")
@@ -128,6 +172,8 @@ def main(argv: list[str] | None = None) -> int:
             med = statistics.median(xs)
             ratio = f"  {med / ref:5.2f} x floor-icmpc" if ref else ""
             print(f"  {name:14s} {med:9.3f} {p90(xs):9.3f}{ratio}")
+    if a.lab_seeds > 0:
+        lab(a.lab_seeds)
     return 0
 
 
