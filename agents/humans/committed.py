@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -59,6 +58,7 @@ import numpy as np
 from agents.config import apply_overrides
 from agents.geometry import stick_pose_scalar
 from agents.humans.passing import Pass, round_point, segment_distance, unit
+from agents.humans.walking import CommittedConfig
 from agents.registry import UnknownNameError
 from agents.types import HumanCommand, Observation
 from scenes.checks import WRIST_YAW_LIMITS
@@ -78,69 +78,6 @@ ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
 TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
 WRONG_WAY = 0.02  # m/s, sideways speed of the robot's end toward the other side that counts
 LEAD_FROM = 0.3  # m a person may be behind the robot's end, along the axis, and still lead it
-
-
-@dataclass(frozen=True, slots=True)
-class CommittedConfig:
-    """How the committed person walks (`--set committed.KEY=VALUE`).
-
-    Attributes:
-        preferred_speed: walking speed while carrying a long object with a partner, m/s
-            (people carrying together walk at about 0.5 to 1.0 m/s).
-        max_accel: most the walking velocity changes per second, m/s^2.
-        clearance: radius of the person's path round an obstacle beyond its outline, m
-            (the person's radius, 0.2 m, plus about 0.25 m of room).
-        beyond: how far past an obstacle, toward the goal, the person keeps to its side, m
-            (about a stick length, so the trailing stick clears it).
-        waypoint_radius: a planned waypoint counts as reached this close, m.
-        lead_speed: how much faster than the robot's end the person walks away from it along
-            the stick, m/s; 0 keeps its pace (no tug), > 0 leans on the stick.
-        margin: within this of the workspace edge the person takes no step further out, m.
-        stick_clearance: when the stick or the body comes closer than this to an obstacle,
-            the person bends their path toward the chosen side (the more, the closer), m; 0 never.
-        body_radius: the person's own size, kept clear of obstacles like the stick, m.
-        personal_space: closer than this to an obstacle's outline the person takes no further
-            step toward it, even against the stick, m.
-        pull_speed: while the robot carries the stick toward the other side, how much faster
-            than the robot's end the person walks away from it along the stick, m/s (a pull of
-            about m * pull_speed / tau: 0.05 m/s is about 30 N for 70 kg and tau = 0.12 s).
-        insist_speed: while they lead the robot's end over to their side, how much faster than
-            it they walk away from it along the stick, m/s (0.3 m/s asks for about 175 N, so
-            they pull with all of `WorldConfig.person_max_force`).
-    """
-
-    preferred_speed: float = 0.7  # m/s
-    max_accel: float = 1.0  # m/s^2
-    clearance: float = 0.45  # m
-    beyond: float = 0.9  # m
-    waypoint_radius: float = 0.3  # m
-    lead_speed: float = 0.0  # m/s
-    margin: float = 0.25  # m
-    stick_clearance: float = 0.3  # m
-    body_radius: float = 0.2  # m
-    personal_space: float = 0.1  # m
-    pull_speed: float = 0.05  # m/s
-    insist_speed: float = 0.3  # m/s
-
-    def __post_init__(self) -> None:
-        for name in ("preferred_speed", "max_accel", "waypoint_radius"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"{name}: expected a positive number, got {value}")
-        for name in (
-            "clearance",
-            "beyond",
-            "lead_speed",
-            "margin",
-            "stick_clearance",
-            "body_radius",
-            "personal_space",
-            "pull_speed",
-            "insist_speed",
-        ):
-            value = getattr(self, name)
-            if not (value >= 0 and math.isfinite(value)):
-                raise ValueError(f"{name}: expected a number >= 0, got {value}")
 
 
 def _extent(ob: Obstacle) -> float:
