@@ -10,7 +10,13 @@ import pytest
 from agents.config import ConfigError
 from agents.humans.committed import CommittedHuman
 from agents.humans.hesitant import HesitantConfig, HesitantPerson
-from agents.humans.population import PopulationConfig, PopulationPerson, draw, participant_rng
+from agents.humans.population import (
+    Bases,
+    PopulationConfig,
+    PopulationPerson,
+    draw,
+    participant_rng,
+)
 from agents.humans.responsive import ResponsiveConfig, ResponsivePerson
 from agents.humans.switcher import SwitcherConfig, SwitcherPerson
 from agents.registry import UnknownNameError, make_human
@@ -169,3 +175,71 @@ def test_bad_names_and_settings_are_user_errors() -> None:
     with pytest.raises(ConfigError, match="replay"):
         make_human("replay")
     assert make_human("hesitant:left").inner.name == "committed:left"
+
+
+OVERRIDES = {
+    "committed": {"clearance": "0.6", "insist_speed": "0.05"},
+    "responsive": {"memory": "3.5"},
+    "switcher": {"first": "left"},
+    "hesitant": {"jitter": "0.1"},
+}
+
+
+def test_population_people_take_the_non_drawn_settings() -> None:
+    plain = [make_human(f"population:{k}").participant for k in range(20)]
+    people = [make_human(f"population:{k}", OVERRIDES) for k in range(20)]
+    kinds = {p.participant.kind for p in people}
+    assert kinds == {"responsive", "committed", "switcher"}
+    assert any(p.participant.hesitant for p in people)
+    for person, before in zip(people, plain, strict=True):
+        p = person.participant
+        assert (p.walk.clearance, p.walk.insist_speed) == (0.6, 0.05)
+        assert p.walk.preferred_speed == before.walk.preferred_speed  # drawn traits unchanged
+        assert p.walk.max_accel == before.walk.max_accel
+        if p.kind == "responsive":
+            assert p.responsive.memory == 3.5 and p.responsive.walk.clearance == 0.6
+            assert p.responsive.gain == before.responsive.gain
+            inner = person.person.inner if p.hesitant else person.person
+            assert inner.config.memory == 3.5  # the built person runs on it
+        if p.kind == "switcher":
+            assert p.switcher.first == "left" and p.switcher.walk.clearance == 0.6
+        if p.hesitant:
+            assert p.gait.jitter == 0.1 and p.gait.step_time == before.gait.step_time
+            assert person.person.config.jitter == 0.1
+    free = make_human("population", OVERRIDES)  # drawn anew at each reset: same settings
+    from scenes.loader import load_scene
+
+    free.reset(load_scene("lab"), "side", np.random.default_rng(3))
+    assert free.participant.walk.clearance == 0.6
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "range_name"),
+    [
+        ("committed", "preferred_speed", "population.speed"),
+        ("committed", "max_accel", "population.accel"),
+        ("responsive", "gain", "population.gain"),
+        ("responsive", "bias", "population.bias_sd"),
+        ("switcher", "switch_distance", "population.switch"),
+        ("hesitant", "pause_time", "population.pause"),
+    ],
+)
+def test_population_refuses_overrides_of_drawn_traits(
+    section: str, key: str, range_name: str
+) -> None:
+    for name in ("population", "population:2"):
+        with pytest.raises(ConfigError, match=rf"{section}\.{key}: .*{range_name}"):
+            make_human(name, {section: {key: "0.6"}})
+    with pytest.raises(ConfigError, match="committed.nope"):  # unknown keys still name the key
+        make_human("population:2", {"committed": {"nope": "1"}})
+
+
+def test_population_draws_unchanged_without_overrides() -> None:
+    cfg = PopulationConfig()
+    for k in range(30):
+        expected = draw(cfg, participant_rng(cfg.seed, k), k)
+        assert make_human(f"population:{k}").participant == expected
+        assert make_human(f"population:{k}", {}).participant == expected
+    rng_a, rng_b = np.random.default_rng(5), np.random.default_rng(5)
+    with_bases = [draw(cfg, rng_b, None, Bases()) for _ in range(10)]
+    assert [draw(cfg, rng_a) for _ in range(10)] == with_bases

@@ -7,6 +7,9 @@ condition, and a different K is a different person. Plain `population` draws a n
 participant from the episode's generator at every reset. Per-trial choices (the side a
 committed person takes, the switcher's first side, the gait's step durations) still come from
 the episode's generator, so one participant does not do exactly the same in every trial.
+Every other setting comes from `--set committed.KEY=V` (the walk), `responsive.`, `switcher.`
+and `hesitant.`; setting a trait the population draws (say committed.preferred_speed) is an
+error that names the `population.*` range to set instead.
 
 DESCRIPTION below is the population used by `main.py study --human population`.
 """
@@ -15,12 +18,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from agents.config import apply_overrides
+from agents.config import ConfigError, apply_overrides
 from agents.humans.committed import CommittedConfig, CommittedHuman
 from agents.humans.hesitant import HesitantConfig, HesitantPerson
 from agents.humans.responsive import ResponsiveConfig, ResponsivePerson
@@ -34,6 +37,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DESCRIPTION",
+    "Bases",
     "Participant",
     "PopulationConfig",
     "PopulationPerson",
@@ -118,6 +122,52 @@ class Participant:
     gait: HesitantConfig | None = None
 
 
+@dataclass(frozen=True, slots=True)
+class Bases:
+    """The settings every participant starts from; `draw` replaces only the drawn traits."""
+
+    committed: CommittedConfig = field(default_factory=CommittedConfig)
+    responsive: ResponsiveConfig = field(default_factory=ResponsiveConfig)
+    switcher: SwitcherConfig = field(default_factory=SwitcherConfig)
+    hesitant: HesitantConfig = field(default_factory=HesitantConfig)
+
+
+_WALK = "population.speed and population.accel (other walk settings: committed.KEY)"
+# section -> {drawn field: the population.* range(s) it is drawn from}
+DRAWN: dict[str, dict[str, str]] = {
+    "committed": {"preferred_speed": "population.speed", "max_accel": "population.accel"},
+    "responsive": {"reaction_delay": "population.delay", "threshold": "population.threshold",
+                   "gain": "population.gain", "bias": "population.bias_sd", "walk": _WALK},
+    "switcher": {"switch_distance": "population.switch", "walk": _WALK},
+    "hesitant": {"step_time": "population.step", "pause_time": "population.pause"},
+}  # fmt: skip
+
+
+def bases_from(overrides: Mapping[str, Mapping[str, Any]]) -> Bases:
+    """The base settings with the committed/responsive/switcher/hesitant overrides applied.
+
+    Raises:
+        ConfigError: an override of a trait the population draws (naming the range to set
+            instead), an unknown setting or a bad value.
+    """
+    for section, drawn in DRAWN.items():
+        for key in overrides.get(section) or {}:
+            if key in drawn:
+                raise ConfigError(
+                    f"{section}.{key}: drawn for each participant of the population from "
+                    f"{drawn[key]}; set that range instead"
+                )
+    walk = apply_overrides(CommittedConfig(), overrides.get("committed"), "committed")
+    return Bases(
+        committed=walk,
+        responsive=apply_overrides(
+            ResponsiveConfig(walk=walk), overrides.get("responsive"), "responsive"
+        ),
+        switcher=apply_overrides(SwitcherConfig(walk=walk), overrides.get("switcher"), "switcher"),
+        hesitant=apply_overrides(HesitantConfig(), overrides.get("hesitant"), "hesitant"),
+    )
+
+
 def _u(rng: np.random.Generator, lo_hi: tuple[float, float]) -> float:
     lo, hi = lo_hi
     return float(lo + (hi - lo) * rng.random())
@@ -145,14 +195,22 @@ def _quota(cfg: PopulationConfig, index: int) -> tuple[str, bool]:
     return styles[int(rng.permutation(BLOCK)[slot])], gaits[int(rng.permutation(BLOCK)[slot])]
 
 
-def draw(cfg: PopulationConfig, rng: np.random.Generator, index: int | None = None) -> Participant:
+def draw(
+    cfg: PopulationConfig,
+    rng: np.random.Generator,
+    index: int | None = None,
+    bases: Bases | None = None,
+) -> Participant:
     """Draw one participant. With an index, decision style and gait follow the quotas of
     `_quota` (every full block of 10 participants holds 7 responsive, 2 committed and 1
     switcher, 5 of each gait, by default); without one they are drawn from `rng`. The
     continuous traits are drawn from `rng` in a fixed order, whatever the style, so changing a
-    share does not reshuffle them."""
+    share does not reshuffle them. Every setting not drawn comes from `bases` (default: the
+    class defaults)."""
+    b = bases if bases is not None else Bases()
     style, gait_u = float(rng.random()), float(rng.random())
-    walk = CommittedConfig(preferred_speed=_u(rng, cfg.speed), max_accel=_u(rng, cfg.accel))
+    speed = _u(rng, cfg.speed)
+    walk = replace(b.committed, preferred_speed=speed, max_accel=_u(rng, cfg.accel))
     delay, threshold = _u(rng, cfg.delay), _u(rng, cfg.threshold)
     lo, hi = cfg.gain
     gain = math.exp(_u(rng, (math.log(lo), math.log(hi))))
@@ -171,10 +229,11 @@ def draw(cfg: PopulationConfig, rng: np.random.Generator, index: int | None = No
         kind=kind,
         hesitant=hesitant,
         walk=walk,
-        responsive=ResponsiveConfig(reaction_delay=delay, threshold=threshold, gain=gain,
-                                    bias=bias, walk=walk) if kind == "responsive" else None,
-        switcher=SwitcherConfig(switch_distance=switch, walk=walk) if kind == "switcher" else None,
-        gait=HesitantConfig(step_time=step, pause_time=pause) if hesitant else None,
+        responsive=replace(b.responsive, reaction_delay=delay, threshold=threshold, gain=gain,
+                           bias=bias, walk=walk) if kind == "responsive" else None,
+        switcher=replace(b.switcher, switch_distance=switch, walk=walk)
+        if kind == "switcher" else None,
+        gait=replace(b.hesitant, step_time=step, pause_time=pause) if hesitant else None,
     )  # fmt: skip
 
 
@@ -198,14 +257,17 @@ def participant_rng(seed: int, index: int) -> np.random.Generator:
 class PopulationPerson:
     """HumanInput: a drawn participant (fixed, or drawn anew at each reset)."""
 
-    def __init__(self, cfg: PopulationConfig, index: int | None = None) -> None:
+    def __init__(
+        self, cfg: PopulationConfig, index: int | None = None, bases: Bases | None = None
+    ) -> None:
         self.population = cfg
+        self.bases = bases if bases is not None else Bases()
         self.index = index
         self.participant: Participant | None = None
         self.person: HumanInput | None = None
         self.name = "population" if index is None else f"population:{index}"
         if index is not None:
-            self.participant = draw(cfg, participant_rng(cfg.seed, index), index)
+            self.participant = draw(cfg, participant_rng(cfg.seed, index), index, self.bases)
             self.person = build(self.participant)
 
     @property
@@ -217,7 +279,7 @@ class PopulationPerson:
         """Reset the participant (`population` without an index: draw a new one first)."""
         draw_rng, person_rng = rng.spawn(2)
         if self.index is None:
-            self.participant = draw(self.population, draw_rng)
+            self.participant = draw(self.population, draw_rng, bases=self.bases)
             self.person = build(self.participant)
         assert self.person is not None
         self.person.reset(scene, start, person_rng)
@@ -231,10 +293,16 @@ class PopulationPerson:
 def make_population(
     variant: str | None, overrides: Mapping[str, Mapping[str, Any]]
 ) -> PopulationPerson:
-    """Registry factory: `population` (a new participant each trial) or `population:K`."""
+    """Registry factory: `population` (a new participant each trial) or `population:K`.
+
+    Raises:
+        ConfigError: a bad `population.*` setting, or a committed/responsive/switcher/hesitant
+            override of a trait the population draws (see `bases_from`).
+    """
     cfg = apply_overrides(PopulationConfig(), overrides.get("population"), "population")
+    bases = bases_from(overrides)
     if variant is None:
-        return PopulationPerson(cfg)
+        return PopulationPerson(cfg, bases=bases)
     try:
         index = int(variant)
         if index < 0:
@@ -244,4 +312,4 @@ def make_population(
             f"unknown person 'population:{variant}'; expected population or population:K "
             "with K a participant number >= 0"
         ) from None
-    return PopulationPerson(cfg, index)
+    return PopulationPerson(cfg, index, bases)
