@@ -66,6 +66,20 @@ def test_a_tiny_study_runs_reports_and_resumes(tmp_path: Path, capsys) -> None: 
     assert main([*ARGS[:4], "3", *ARGS[5:], "--out", str(out), "--resume"]) == 2  # other args
 
 
+def test_a_bad_setting_stops_the_study_before_any_trial(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    for setting, expected in (
+        ("committed.nope=1", "committed.nope: unknown setting"),
+        ("committed.preferred_speed=0.6", "population.speed"),  # drawn for each participant
+        ("world.person_max_force=-1", "person_max_force"),
+    ):
+        out = tmp_path / setting.split("=")[0]
+        capsys.readouterr()
+        assert main([*ARGS, "--out", str(out), "--set", setting]) == 2
+        err = capsys.readouterr().err
+        assert expected in err and len(err.strip().splitlines()) == 1, err
+        assert not out.exists()  # nothing planned, nothing recorded
+
+
 def _without_timing(summary: dict) -> list[dict]:
     return [{k: v for k, v in t.items() if k != "wall_time_s"} for t in summary["trials"]]
 

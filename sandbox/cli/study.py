@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from sandbox.cli.common import add_settings_arguments, positive_float, seed
+
+if TYPE_CHECKING:
+    from sandbox.study.study import StudyConfig
 
 HELP = "run a simulated within-subject study (counterbalanced conditions) and write its report"
 
@@ -73,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
         max_time=args.max_time,
         overrides=overrides_from(args),
     )
+    _check_trial(cfg)
     jobs = args.jobs if args.jobs > 0 else default_jobs()
     try:
         run = run_study(cfg, args.out, jobs=jobs, resume=args.resume, progress=not args.quiet)
@@ -99,6 +104,21 @@ def _check_names(robots: tuple[str, ...], human: str) -> None:
         raise UnknownNameError(
             f"unknown human {human!r}; expected one of: {', '.join(sorted(HUMANS))}"
         )
+
+
+def _check_trial(cfg: StudyConfig) -> None:
+    """Build one trial of each robot before the study starts, so that a bad setting (`--set
+    committed.nope=1`, a trait the population draws) is one line and exit code 2, not an error
+    recorded in every trial."""
+    from sandbox.trial import TrialSpec, build_trial
+    from scenes.loader import load_scene
+
+    scene = load_scene(cfg.scene)
+    start = cfg.starts[0] if cfg.starts else scene.start_names[0]
+    for robot in cfg.robots:
+        spec = TrialSpec(scene=cfg.scene, start=start, robot=robot, human=cfg.human,
+                         max_time=cfg.max_time, out=None, overrides=cfg.overrides)  # fmt: skip
+        build_trial(spec)
 
 
 def _notes(human: str) -> list[str]:
