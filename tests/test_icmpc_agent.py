@@ -307,9 +307,10 @@ def test_commands_always_within_bounds(
 TRIALS = [(s, side) for s in ("side", "behind", "front") for side in ("left", "right")]
 KNOWN = {  # the released controller with this person on the real Stretch; see the report
     ("behind", "right"): "directly behind the robot the stick sits 0.10 rad from the wrist's "
-    "256.5 deg stop: a step to the person's right, or a right turn of the base, locks it, and "
-    "the person, who does not shove the robot round, is led past on the LEFT (with the stop "
-    "removed the same person and robot pass RIGHT)",
+    "256.5 deg stop: a step to the person's right, or a right turn of the base, locks it; the "
+    "stick is then rigid with the base, so the robot's right turn swings the person's end "
+    "toward +x and their velocity, which the released inference reads, says LEFT; the team "
+    "passes on the LEFT (with the stops removed the same person and robot pass RIGHT)",
 }
 DECIDED_BITS = 0.1  # entropy after the stick has passed the obstacle, bits
 
