@@ -56,10 +56,10 @@ from pymunk._chipmunk_cffi import lib as _cp
 from agents.diffdrive import ramp, wheel_speeds
 from agents.geometry import stick_pose_scalar
 from agents.types import Event, Outcome
-from sandbox.world_config import WRIST_YAW_LIMITS, WorldConfig
+from sandbox.world_config import WorldConfig
 from scenes.model import Obstacle, Scene
 
-__all__ = ["WRIST_YAW_LIMITS", "World", "WorldConfig", "obstacle_shapes"]
+__all__ = ["World", "WorldConfig", "obstacle_shapes"]
 
 ROBOT, PERSON, STICK, STATIC = 1, 2, 4, 8  # collision categories and collision types
 _WHO = {STICK: "the stick", ROBOT: "the robot", PERSON: "the person"}
@@ -210,7 +210,7 @@ class World:
         stick.position, stick.angle = (sx, sy), pose[2] + yaw  # unwrapped: the limit reads it
         wrist = self.wrist = pymunk.PivotJoint(self.robot, stick, scene.wrist_xy, (0.0, 0.5 * L))
         wrist.max_force = cfg.grasp_max_force
-        limit = pymunk.RotaryLimitJoint(self.robot, stick, *WRIST_YAW_LIMITS)
+        limit = pymunk.RotaryLimitJoint(self.robot, stick, *scene.wrist_yaw_limits)
         self.space.add(stick, wrist, limit)
         return pymunk.Segment(stick, (0.0, 0.5 * L), (0.0, -0.5 * L), cfg.stick_radius)
 
@@ -351,7 +351,7 @@ class World:
         return self.stick_th - self.robot_th
 
     def _wrist_at_limit(self) -> str:
-        yaw, (lo, hi) = self.wrist_yaw, WRIST_YAW_LIMITS
+        yaw, (lo, hi) = self.wrist_yaw, self.scene.wrist_yaw_limits
         return "lower" if yaw <= lo + 1e-3 else "upper" if yaw >= hi - 1e-3 else ""
 
     # ----------------------------------------------------------------------------- outcomes

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-WRIST_YAW_LIMITS = (math.radians(-85.5), math.radians(256.5))  # rad, Stretch wrist yaw range
 _ZERO_OK = frozenset(
     {
         "start_jitter_xy",

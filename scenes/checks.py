@@ -14,7 +14,6 @@ import numpy as np
 
 from scenes.model import Scene, SceneError, Start
 
-WRIST_YAW_LIMITS = (math.radians(-85.5), math.radians(256.5))  # rad, Stretch wrist yaw range
 HUMAN_RADIUS = 0.2  # m, the person's body in the simulator
 ROBOT_RADIUS = math.hypot(0.17, 0.165)  # m, a circle around the Stretch base footprint
 STICK_SAMPLE = 0.01  # m, spacing of the points that stand for the stick
@@ -64,9 +63,10 @@ def check_scene(scene: Scene) -> None:
 
 def _check_start(scene: Scene, start: Start, solids: list[tuple[str, Any]]) -> None:
     src, key = scene.source or scene.name, f"starts.{start.name}"
-    lo, hi = WRIST_YAW_LIMITS
+    lo, hi = scene.wrist_yaw_limits
     if not lo <= start.wrist_yaw <= hi:
-        what = f"an angle within the wrist's limits [{lo:.4f}, {hi:.4f}] rad (-85.5 to 256.5 deg)"
+        deg = f"{math.degrees(lo):.1f} to {math.degrees(hi):.1f} deg"
+        what = f"an angle within robot.wrist_yaw_limits [{lo:.4f}, {hi:.4f}] rad ({deg})"
         raise SceneError(src, f"{key}.wrist_yaw", what, start.wrist_yaw)
     wrist, hand = stick_ends(scene, start)
     n = int(min(1000, math.ceil(scene.stick_length / STICK_SAMPLE))) + 1

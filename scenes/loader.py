@@ -20,7 +20,16 @@ from typing import Any
 import numpy as np
 
 from scenes.checks import check_scene
-from scenes.model import Obstacle, Scene, SceneError, Start, Wall, Workspace, did_you_mean
+from scenes.model import (
+    STRETCH_WRIST_YAW_LIMITS,
+    Obstacle,
+    Scene,
+    SceneError,
+    Start,
+    Wall,
+    Workspace,
+    did_you_mean,
+)
 
 __all__ = [
     "SCENE_DIR",
@@ -213,7 +222,16 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     workspace = Workspace(x[0], x[1], y[0], y[1], ws.flag("walls", False))
     goal = top.table("goal", ("xy", "radius"))
     stick = top.table("stick", ("length", "mass"), {})
-    robot = top.table("robot", ("wrist_xy", "lift_height", "arm_extension"), {})
+    robot = top.table("robot", ("wrist_xy", "lift_height", "arm_extension", "wrist_yaw_limits"), {})
+    yaw_limits = robot.vector("wrist_yaw_limits", "[min, max]", STRETCH_WRIST_YAW_LIMITS,
+                              unit="rad")  # fmt: skip
+    lo, hi = yaw_limits
+    if not (lo <= 0.0 <= hi and hi - lo <= 2.0 * math.pi):
+        raise robot.fail(
+            "wrist_yaw_limits",
+            "[min, max] rad with min <= 0 <= max and max - min <= 2 pi (0: along the arm)",
+            list(yaw_limits),
+        )
     obstacles = top.array("obstacles")
     walls = top.array("walls")
     starts = top.table("starts", None)
@@ -231,6 +249,7 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
         wrist_xy=robot.vector("wrist_xy", "[x, y]", (-0.0214, -0.30), unit="m, base frame"),
         lift_height=robot.number("lift_height", 0.9, unit="m", low="positive"),
         arm_extension=robot.number("arm_extension", 0.155, unit="m", low="non-negative"),
+        wrist_yaw_limits=(lo, hi),
         starts=(),
         walls=tuple(_wall(source, w, f"walls[{i}]") for i, w in enumerate(walls)),
         source=source,

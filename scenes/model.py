@@ -13,6 +13,8 @@ from typing import Any
 import numpy as np
 
 Vec2 = tuple[float, float]
+# rad, the Stretch wrist yaw range (-85.5 to 256.5 deg; 0 along the arm, CCW seen from above)
+STRETCH_WRIST_YAW_LIMITS: Vec2 = (math.radians(-85.5), math.radians(256.5))
 
 
 class SceneError(ValueError):
@@ -176,6 +178,7 @@ class Scene:
         stick_length: m. stick_mass: kg.
         wrist_xy: wrist position in the robot base frame while carrying, m.
         lift_height: carrying height of the lift, m. arm_extension: arm extension, m (robot only).
+        wrist_yaw_limits: (min, max) of the free wrist's yaw joint, rad (0: along the arm).
         starts: named start configurations, in their study order.
         source: the file the scene was read from ("" when built in code).
     """
@@ -194,6 +197,7 @@ class Scene:
     starts: tuple[Start, ...]
     walls: tuple[Wall, ...] = ()
     source: str = ""
+    wrist_yaw_limits: Vec2 = STRETCH_WRIST_YAW_LIMITS
 
     def start(self, name: str) -> Start:
         """The start configuration called `name`.

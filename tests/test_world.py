@@ -9,14 +9,15 @@ import random
 import pytest
 
 from agents.diffdrive import settled_twist, wheel_speeds
-from sandbox.world import WRIST_YAW_LIMITS, World, WorldConfig
+from sandbox.world import World, WorldConfig
 from scenes.loader import parse_scene
+from scenes.model import SceneError
 
 TICKS_PER_S = 60
 
 
 def scene(obstacles=(), walls=(), ws_walls=False, robot=(0.0, 0.0, -math.pi / 2), yaw=0.0,
-          goal=(4.0, 4.0), size=5.0):  # fmt: skip
+          goal=(4.0, 4.0), size=5.0, yaw_limits=None):  # fmt: skip
     """A square workspace of half-width `size` m with one start `s`."""
     return parse_scene(
         {
@@ -25,7 +26,8 @@ def scene(obstacles=(), walls=(), ws_walls=False, robot=(0.0, 0.0, -math.pi / 2)
             "obstacles": [dict(o) for o in obstacles],
             "walls": [dict(w) for w in walls],
             "starts": {"s": {"robot": list(robot), "wrist_yaw": yaw}},
-            "robot": {"wrist_xy": [0.0, -0.40]},  # the geometry these cases were laid out for
+            "robot": {"wrist_xy": [0.0, -0.40]}  # the geometry these cases were laid out for
+            | ({"wrist_yaw_limits": list(yaw_limits)} if yaw_limits else {}),
         },
         "<test>",
         "test",
@@ -92,7 +94,8 @@ def test_each_wheel_ramps_at_its_acceleration():
 
 def test_wrist_turns_freely_then_stops_at_its_limit():
     w = World(scene(), "s")
-    lo, hi = WRIST_YAW_LIMITS
+    lo, hi = w.scene.wrist_yaw_limits
+    assert (lo, hi) == pytest.approx((math.radians(-85.5), math.radians(256.5)))  # the Stretch
     base0 = (*w.robot_xy, w.robot_th)
     forces, yaws, events = [], [], []
     for _ in range(5 * TICKS_PER_S):  # walking around a robot that holds still
@@ -111,6 +114,21 @@ def test_wrist_turns_freely_then_stops_at_its_limit():
     assert hi - 0.01 < max(yaws) < hi + 0.01 and min(yaws) > lo - 0.01
     assert [e.kind for e in events] == ["wrist_limit"] and "upper" in events[0].cause
     assert w.outcome is None
+
+
+def test_a_scene_sets_the_wrist_range():
+    w = World(scene(yaw_limits=(-0.5, 1.0)), "s")  # another wrist: 86 degrees of travel
+    yaws, events = [], []
+    for _ in range(4 * TICKS_PER_S):
+        w.step(0.0, 0.0, *tangent(0.5)(w))
+        yaws.append(w.wrist_yaw)
+        events += w.drain_events()
+    assert 0.99 < max(yaws) < 1.01
+    assert [e.kind for e in events] == ["wrist_limit"] and "upper" in events[0].cause
+    with pytest.raises(SceneError, match="robot.wrist_yaw_limits"):
+        scene(yaw_limits=(0.2, 1.0))  # 0, along the arm, must be within the range
+    with pytest.raises(SceneError, match="wrist_yaw_limits"):
+        scene(yaw=1.2, yaw_limits=(-0.5, 1.0))  # the start is outside the range
 
 
 def test_stick_holds_while_the_person_fights_the_robot():

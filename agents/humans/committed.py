@@ -61,7 +61,6 @@ from agents.humans.passing import Pass, round_point, segment_distance, unit
 from agents.humans.walking import CommittedConfig
 from agents.registry import UnknownNameError
 from agents.types import HumanCommand, Observation
-from scenes.checks import WRIST_YAW_LIMITS
 
 if TYPE_CHECKING:
     from scenes.model import Obstacle, Scene
@@ -322,7 +321,7 @@ class CommittedHuman:
         along = (vx - wvx) * ax + (vy - wvy) * ay
         excess = along - pull if along > pull else along + lead if along < -lead else 0.0
         vx, vy = vx - excess * ax, vy - excess * ay
-        lo, hi = WRIST_YAW_LIMITS
+        lo, hi = sc.wrist_yaw_limits
         yaw = obs.wrist_yaw
         if yaw > hi - YAW_STOP or yaw < lo + YAW_STOP:  # the stick is rigid with the base
             tx, ty = -ay, ax  # a swing this way turns the stick CCW (yaw up)

@@ -37,7 +37,6 @@ WHEEL_SPEED_MAX = 0.3  # m/s, stretch_body base motion.max.vel_m
 WHEEL_ACCEL = 0.12  # m/s^2, base motion.default.accel_m
 WHEEL_ACCEL_MAX = 0.3  # m/s^2, base motion.max.accel_m
 JOINT_SPEED = 0.15  # m/s, lift and arm
-YAW_LIMITS = (math.radians(-85.5), math.radians(256.5))  # rad
 
 
 class FakeStepper:
@@ -364,14 +363,11 @@ class FakeLab:
             d = self.hand + self.want * dt - wrist
             phi = math.atan2(d[0], -d[1])
             yaw = wrap_scalar(phi - self.pose[2])
-            if yaw < YAW_LIMITS[0]:
+            lo, hi = self.scene.wrist_yaw_limits
+            if yaw < lo:
                 yaw += 2 * math.pi
-            if yaw > YAW_LIMITS[1]:  # between the two hard stops: rest on the nearer one
-                yaw = (
-                    YAW_LIMITS[1]
-                    if yaw - YAW_LIMITS[1] < YAW_LIMITS[0] + 2 * math.pi - yaw
-                    else YAW_LIMITS[0]
-                )
+            if yaw > hi:  # between the two hard stops: rest on the nearer one
+                yaw = hi if yaw - hi < lo + 2 * math.pi - yaw else lo
         self.wrist.status["pos"] = yaw
         self.hand = self._hand(yaw)
         self.v_hand = (self.hand - before) / dt

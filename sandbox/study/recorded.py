@@ -14,7 +14,7 @@ import numpy as np
 
 from agents.geometry import stick_pose
 from agents.recording import Recording, RecordingError
-from scenes.model import Obstacle, Scene, Start, Wall, Workspace
+from scenes.model import STRETCH_WRIST_YAW_LIMITS, Obstacle, Scene, Start, Wall, Workspace
 
 HUMAN_RADIUS = 0.2  # m, the person's body when the world config does not say
 ROBOT_SIZE = (0.34, 0.33)  # m, Stretch base footprint (along the heading, across it)
@@ -67,6 +67,7 @@ def scene_of(meta: dict[str, Any], source: str = "meta.json") -> Scene:
             wrist_xy=_vec(d["wrist_xy"]),
             lift_height=float(d["lift_height"]),
             arm_extension=float(d["arm_extension"]),
+            wrist_yaw_limits=_vec(d.get("wrist_yaw_limits", STRETCH_WRIST_YAW_LIMITS)),
             starts=starts,
             walls=walls,
             source=d.get("source", ""),
