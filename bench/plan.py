@@ -3,6 +3,7 @@
     python bench/plan.py                       # K = 100, 1000, 10000; 200 calls each
     python bench/plan.py --samples 100 --calls 500
     python bench/plan.py --samples --lab-seeds 5   # only the lab trials, seeds 0..4
+    python bench/plan.py --samples --lab-scene my_lab.toml   # the same trials in another scene
 
 For each K it times `agent.act(obs)` (the whole tick: velocity estimate, stick pose, belief,
 MPPI, the chosen plan's cost terms and the info for the HUD) for `icmpc` (reference profile),
@@ -113,12 +114,12 @@ def p90(xs: list[float]) -> float:
     return s[min(len(s) - 1, math.ceil(0.9 * len(s)) - 1)]
 
 
-def lab_trial(start: str, side: str, seed: int) -> tuple[str, str, float, bool]:
+def lab_trial(start: str, side: str, seed: int, scene: str = "lab") -> tuple[str, str, float, bool]:
     """One lab trial: (outcome, side passed, most entropy after passing, whether it counts)."""
     from sandbox.trial import TrialSpec, build_trial
 
-    spec = TrialSpec(robot="icmpc", human=f"committed:{side}", start=start, out=None,
-                     max_time=40.0, seed=seed)  # fmt: skip
+    spec = TrialSpec(scene=scene, robot="icmpc", human=f"committed:{side}", start=start,
+                     out=None, max_time=40.0, seed=seed)  # fmt: skip
     run = build_trial(spec)
     run.reset()
     w, h = 0.0, 0.0
@@ -133,14 +134,14 @@ def lab_trial(start: str, side: str, seed: int) -> tuple[str, str, float, bool]:
     return kind, passed, h, kind == "goal" and passed == side and h < DECIDED_BITS
 
 
-def lab(seeds: int) -> None:
-    print(f"lab: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
+def lab(seeds: int, scene: str = "lab") -> None:
+    print(f"{scene}: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
           "outcome / side passed / most bits after passing")  # fmt: skip
     ok = [0] * seeds
     for start, side in LAB_TRIALS:
         cells = []
         for seed in range(seeds):
-            kind, passed, h, good = lab_trial(start, side, seed)
+            kind, passed, h, good = lab_trial(start, side, seed, scene)
             ok[seed] += good
             cells.append(f"{kind:>13s} {passed:>5s} {h:4.2f}{'' if good else ' *'}")
         print(f"  {start:6s} {side:5s} " + " | ".join(cells))
@@ -154,6 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--warmup", type=int, default=20)
     ap.add_argument("--floor", type=Path, default=FLOOR, help="path of numpy_mppi_floor.py")
     ap.add_argument("--lab-seeds", type=int, default=3, help="seeds of the lab trials (0: none)")
+    ap.add_argument("--lab-scene", default="lab", help="scene of the lab trials (name or .toml)")
     a = ap.parse_args(argv)
     floor = load_floor(a.floor)
     print(f"numpy {np.__version__}, T=15, {a.calls} interleaved calls per case, median / p90 ms")
@@ -173,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
             ratio = f"  {med / ref:5.2f} x floor-icmpc" if ref else ""
             print(f"  {name:14s} {med:9.3f} {p90(xs):9.3f}{ratio}")
     if a.lab_seeds > 0:
-        lab(a.lab_seeds)
+        lab(a.lab_seeds, a.lab_scene)
     return 0
 
 

@@ -226,10 +226,10 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     yaw_limits = robot.vector("wrist_yaw_limits", "[min, max]", STRETCH_WRIST_YAW_LIMITS,
                               unit="rad")  # fmt: skip
     lo, hi = yaw_limits
-    if not (lo <= 0.0 <= hi and hi - lo <= 2.0 * math.pi):
+    if not (lo <= 0.0 <= hi and hi - lo <= 4.0 * math.pi):  # > 2 pi: a wrist without stops
         raise robot.fail(
             "wrist_yaw_limits",
-            "[min, max] rad with min <= 0 <= max and max - min <= 2 pi (0: along the arm)",
+            "[min, max] rad with min <= 0 <= max and max - min <= 4 pi (0: along the arm)",
             list(yaw_limits),
         )
     obstacles = top.array("obstacles")

@@ -178,7 +178,8 @@ class Scene:
         stick_length: m. stick_mass: kg.
         wrist_xy: wrist position in the robot base frame while carrying, m.
         lift_height: carrying height of the lift, m. arm_extension: arm extension, m (robot only).
-        wrist_yaw_limits: (min, max) of the free wrist's yaw joint, rad (0: along the arm).
+        wrist_yaw_limits: (min, max) of the free wrist's yaw joint, rad (0: along the arm); a
+            range wider than a turn is a wrist without stops.
         starts: named start configurations, in their study order.
         source: the file the scene was read from ("" when built in code).
     """

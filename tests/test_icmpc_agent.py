@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -325,11 +326,25 @@ DECIDED_BITS = 0.1  # entropy after the stick has passed the obstacle, bits
     ],
 )
 def test_icmpc_and_a_committed_person_reach_the_goal(start: str, side: str) -> None:
+    assert_reaches_the_goal_on_the_side(start, side)
+
+
+def test_without_the_wrist_stops_the_person_behind_leads_the_robot_right() -> None:
+    # the same trial as the known behind/right case, with a wrist that has no yaw stops
+    lab = load_scene("lab")
+    free = dataclasses.replace(lab, wrist_yaw_limits=(-math.pi, 2.0 * math.pi))
+    assert_reaches_the_goal_on_the_side("behind", "right", free)
+
+
+def assert_reaches_the_goal_on_the_side(start: str, side: str, scene: Any = None) -> None:
+    """IC-MPC (reference) with `committed:side` from `start` ends at the goal, the stick past
+    the obstacle on the person's side and the belief settled after it."""
     pytest.importorskip("pymunk")
     from sandbox.trial import TrialSpec, build_trial
 
-    run = build_trial(TrialSpec(robot="icmpc", human=f"committed:{side}", start=start,
-                                out=None, max_time=40.0, seed=0))  # fmt: skip
+    spec = TrialSpec(robot="icmpc", human=f"committed:{side}", start=start, out=None,
+                     max_time=40.0, seed=0)  # fmt: skip
+    run = build_trial(spec, scene=scene)
     run.reset()
     entropy: list[tuple[float, float, float]] = []
     while not run.done:

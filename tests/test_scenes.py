@@ -143,7 +143,7 @@ MISTAKES = [
     (edited("stick.mass", 0), "stick.mass", "positive"),
     (edited("robot.arm_extension", -0.1), "robot.arm_extension", "non-negative"),
     (edited("robot.wrist_yaw_limits", [0.3, 4.0]), "robot.wrist_yaw_limits", "min <= 0 <= max"),
-    (edited("robot.wrist_yaw_limits", [-4.0, 4.0]), "robot.wrist_yaw_limits", "max - min <= 2 pi"),
+    (edited("robot.wrist_yaw_limits", [-7.0, 7.0]), "robot.wrist_yaw_limits", "max - min <= 4 pi"),
     (edited("robot.wrist_yaw_limits", [-1.0]), "robot.wrist_yaw_limits", "[min, max]"),
     (edited("workspace.x", [1.92, -0.86]), "workspace.x", "min < max"),
     (edited("workspace.x", [-(10**400), 1.0]), "workspace.x", "finite numbers"),
