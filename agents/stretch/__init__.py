@@ -8,7 +8,8 @@ numpy and the standard library only.
     mocap.py         PoseSource, TrackedBodies (velocity, yaw flips, ages), TrackedPerson
     natnet.py        NatNetSource: OptiTrack Motive over NatNet
     natnet_server.py a loopback NatNet server for tests and rehearsals
-    fake.py          FakeRobot (stretch_body's signatures), FakeLab, RehearsalDriver
+    fake.py          FakeLab (the simulated lab and person), RehearsalDriver
+    fake_robot.py    FakeRobot and its devices (stretch_body's signatures)
     faults.py        --inject fault schedules and the FaultyAgent wrapper
     clock.py         MonotonicClock, VirtualClock
     session.py       build_robot_session: one robot trial around the EpisodeRunner

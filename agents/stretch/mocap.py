@@ -4,7 +4,7 @@ A `PoseSource` gives the latest planar pose of each tracked rigid body (map fram
 time it was received on the driver's clock, a velocity estimated by a finite difference over a
 window (the study used 0.1 s, i.e. 10 Hz), and the count of rejected yaw flips. `TrackedBodies`
 holds that logic for any transport; `NatNetSource` (agents.stretch.natnet) feeds it from an
-OptiTrack Motive stream, `agents.stretch.fake.FakeWorld` from a simulated lab. A VRPN or ROS 2
+OptiTrack Motive stream, `agents.stretch.fake.FakeLab` from a simulated lab. A VRPN or ROS 2
 bridge would be another feeder of `TrackedBodies`.
 
 Helmet yaw flips: a rigid body with a nearly symmetric marker set is sometimes solved turned by
