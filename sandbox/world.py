@@ -34,14 +34,8 @@ through joints with `max_bias = 0` and a capped `max_force`, so bodies have real
     walls on the workspace boundary. The stick meets only static shapes; robot and person also
     meet each other.
 
-Outcomes (see `World.outcome`): `collision` (the stick, the robot or the person touches an
-obstacle or a wall; the cause names which), `dropped` (a grasp stretched past `drop_stretch`),
-`out_of_bounds` (an end of the stick's centre line outside the workspace; the stick is a segment,
-so its ends are its extreme points), `goal` (the stick's centre line within `goal_radius` of the
-goal). Contacts are caught in every physics step and stamped with that step's time; the other
-three are checked at the end of each tick and stamped with the tick's time. When several happen
-in one tick the precedence is collision > dropped > out_of_bounds > goal: a failure in the same
-tick as the goal is a failure (method.md §6), and a contact is usually why a grasp gives way.
+Outcomes (collision, dropped, out_of_bounds, goal; their precedence), events and the
+ground-truth readout are kept by the base class `sandbox.world_outcomes.WorldOutcomes`.
 """
 
 from __future__ import annotations
@@ -57,6 +51,7 @@ from agents.diffdrive import ramp, wheel_speeds
 from agents.geometry import stick_pose_scalar
 from agents.types import Event, Outcome
 from sandbox.world_config import WorldConfig
+from sandbox.world_outcomes import WorldOutcomes
 from scenes.model import Obstacle, Scene
 
 __all__ = ["World", "WorldConfig", "obstacle_shapes"]
@@ -91,21 +86,7 @@ def obstacle_shapes(body: pymunk.Body, ob: Obstacle) -> list[pymunk.Shape]:
     return [pymunk.Poly(body, piece) for piece in pieces]
 
 
-def _segment_point_distance(
-    ax: float, ay: float, bx: float, by: float, px: float, py: float
-) -> float:
-    dx, dy = bx - ax, by - ay
-    den = dx * dx + dy * dy
-    t = ((px - ax) * dx + (py - ay) * dy) / den if den > 0.0 else 0.0
-    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-    return math.hypot(ax + t * dx - px, ay + t * dy - py)
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-class World:
+class World(WorldOutcomes):
     """One trial's physics: build it from a scene and a start; call `step` once per tick.
 
     Args:
@@ -134,7 +115,7 @@ class World:
         self.t, self.ticks, self._t_step = 0.0, 0, 0.0
         self.outcome: Outcome | None = None
         self._events: list[Event] = []
-        self._contacts: list[tuple[float, int, str]] = []
+        self._contacts: list[tuple[float, str, str]] = []
         self._static_names: dict[pymunk.Shape, str] = {}
         self.wheels = (0.0, 0.0)  # m/s, left and right wheel speeds after the ramp
         x, y, th = st.tf_map_robot
@@ -173,7 +154,7 @@ class World:
             space.add(shape)
         self._add_static(scene)
         for kind in (STICK, ROBOT, PERSON):
-            space.on_collision(kind, STATIC, begin=self._on_static, data=kind)
+            space.on_collision(kind, STATIC, begin=self._on_static, data=_WHO[kind])
         space.on_collision(ROBOT, PERSON, begin=self._on_robot_person)
         # the per-tick path calls Chipmunk through pymunk's cffi handles (pymunk 7): each
         # property of the public API costs about a microsecond of Python
@@ -258,9 +239,9 @@ class World:
             self._static_names[shape] = name
             self.space.add(shape)
 
-    def _on_static(self, arbiter: pymunk.Arbiter, space: pymunk.Space, kind: int) -> None:
+    def _on_static(self, arbiter: pymunk.Arbiter, space: pymunk.Space, who: str) -> None:
         name = self._static_names.get(arbiter.shapes[1], "a static shape")
-        self._contacts.append((self._t_step, kind, name))
+        self._contacts.append((self._t_step, who, name))
 
     def _on_robot_person(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self._events.append(Event(self._t_step, "contact", "the robot touched the person"))
@@ -301,14 +282,7 @@ class World:
         self.t = self.ticks / cfg.tick_hz
         self._read()
         self._turn_heading()
-        at_limit = self._wrist_at_limit()
-        if at_limit and not self._at_limit:
-            self._events.append(
-                Event(self.t, "wrist_limit", f"the wrist reached its {at_limit} limit")
-            )
-        self._at_limit = at_limit
-        if self.outcome is None:
-            self.outcome = self._decide()
+        self._close_tick()
 
     def _read(self) -> None:
         """Cache the state of this tick as plain floats."""
@@ -344,72 +318,3 @@ class World:
             cap = self.config.person_turn_rate / self.config.tick_hz
             self.heading += cap if err > cap else -cap if err < -cap else err
             self.heading = (self.heading + math.pi) % (2.0 * math.pi) - math.pi
-
-    @property
-    def wrist_yaw(self) -> float:
-        """Wrist yaw, rad: the stick's angle relative to the base, within the joint limits."""
-        return self.stick_th - self.robot_th
-
-    def _wrist_at_limit(self) -> str:
-        yaw, (lo, hi) = self.wrist_yaw, self.scene.wrist_yaw_limits
-        return "lower" if yaw <= lo + 1e-3 else "upper" if yaw >= hi - 1e-3 else ""
-
-    # ----------------------------------------------------------------------------- outcomes
-    def _decide(self) -> Outcome | None:
-        if self._contacts:
-            t, kind, name = self._contacts[0]
-            what = {STICK: "the stick", ROBOT: "the robot", PERSON: "the person"}[kind]
-            return Outcome("collision", f"{what} touched {name}", t)
-        cfg, sc = self.config, self.scene
-        for label, stretch in (("wrist", self.wrist_stretch), ("hand", self.hand_stretch)):
-            if stretch > cfg.drop_stretch:
-                return Outcome(
-                    "dropped",
-                    f"the {label} grasp stretched {stretch:.3f} m "
-                    f"(> drop_stretch {cfg.drop_stretch:g} m)",
-                    self.t,
-                )
-        ws = sc.workspace
-        for label, (x, y) in (("wrist", self.wrist_end), ("hand", self.hand_end)):
-            if not ws.contains(x, y):
-                return Outcome(
-                    "out_of_bounds",
-                    f"the stick's {label} end left the workspace at ({x:.2f}, {y:.2f})",
-                    self.t,
-                )
-        (ax, ay), (bx, by), (gx, gy) = self.wrist_end, self.hand_end, sc.goal
-        d = _segment_point_distance(ax, ay, bx, by, gx, gy)
-        if d <= sc.goal_radius:
-            return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
-        return None
-
-    def drain_events(self) -> list[Event]:
-        """Events since the last call (contacts between robot and person, wrist limits)."""
-        out, self._events = self._events, []
-        return out
-
-    # ----------------------------------------------------------------------------- reading
-    def truth(self) -> dict[str, tuple[float, ...] | float]:
-        """Ground truth of this tick for analysis and drawing (agents never see it).
-
-        Keys: `stick` centre pose (x m, y m, theta rad); `stick_ends` (wrist x, y, hand x, y) m;
-        `robot`, `human` true poses; `robot_twist` (v m/s, omega rad/s); `human_v` (vx, vy) m/s;
-        `grasp_force` (wrist, hand) N, impulse / dt of the last physics step; `grasp_stretch`
-        (wrist, hand) m; `wheels` (left, right) m/s; `drive_force` (robot, person) N, what each
-        drive pushed with.
-        """
-        x, y = self.robot_xy
-        vx, vy = self.robot_v
-        th = self.robot_th
-        return {
-            "stick": (self.stick_xy[0], self.stick_xy[1], _wrap(self.stick_th)),
-            "stick_ends": self.wrist_end + self.hand_end,
-            "robot": (x, y, _wrap(th)),
-            "robot_twist": (vx * math.cos(th) + vy * math.sin(th), self.robot_omega),
-            "human": (self.person_xy[0], self.person_xy[1], self.heading),
-            "human_v": self.person_v,
-            "grasp_force": (self.wrist_force, self.hand_force),
-            "grasp_stretch": (self.wrist_stretch, self.hand_stretch),
-            "wheels": self.wheels,
-            "drive_force": (self.robot_drive_force, self.person_drive_force),
-        }

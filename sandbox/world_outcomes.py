@@ -1,0 +1,154 @@
+"""What one tick of the world means: its outcome, its events and its ground truth.
+
+`WorldOutcomes` is the bookkeeping half of `sandbox.world.World` (a base class; it holds no
+state of its own and needs no pymunk). It reads the plain floats that `World._read` caches at the
+end of every tick, SI units, map frame, y up: positions in m, angles in rad, velocities in m/s
+and rad/s, forces in N. The stick's angle is theta_base + wrist yaw, unwrapped (the wrist's
+RotaryLimitJoint reads it so); `truth()` wraps it to [-pi, pi).
+
+Outcomes (see `World.outcome`): `collision` (the stick, the robot or the person touches an
+obstacle or a wall; the cause names which), `dropped` (a grasp stretched past `drop_stretch`),
+`out_of_bounds` (an end of the stick's centre line outside the workspace; the stick is a segment,
+so its ends are its extreme points), `goal` (the stick's centre line within `goal_radius` of the
+goal). Contacts are caught in every physics step and stamped with that step's time; the other
+three are checked at the end of each tick and stamped with the tick's time. When several happen
+in one tick the precedence is collision > dropped > out_of_bounds > goal: a failure in the same
+tick as the goal is a failure (method.md §6), and a contact is usually why a grasp gives way.
+
+Events (see `World.drain_events`): `contact` when the robot touches the person (stamped with the
+physics step), `wrist_limit` when the wrist yaw reaches a stop (stamped with the tick).
+"""
+
+from __future__ import annotations
+
+import math
+
+from agents.types import Event, Outcome
+from sandbox.world_config import WorldConfig
+from scenes.model import Scene
+
+__all__ = ["WorldOutcomes"]
+
+
+def _segment_point_distance(
+    ax: float, ay: float, bx: float, by: float, px: float, py: float
+) -> float:
+    dx, dy = bx - ax, by - ay
+    den = dx * dx + dy * dy
+    t = ((px - ax) * dx + (py - ay) * dy) / den if den > 0.0 else 0.0
+    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+    return math.hypot(ax + t * dx - px, ay + t * dy - py)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class WorldOutcomes:
+    """Outcome, events and truth of the tick `World._read` cached (a base class of `World`)."""
+
+    # set by World: the trial, its clock and its records
+    config: WorldConfig
+    scene: Scene
+    t: float
+    outcome: Outcome | None
+    _at_limit: str  # the stop the wrist was at after the last tick, "" for none
+    _events: list[Event]
+    _contacts: list[tuple[float, str, str]]  # (physics-step time s, who, what was touched)
+    # set by World._read at the end of every tick (see the module docstring for units)
+    robot_xy: tuple[float, float]
+    robot_th: float
+    robot_v: tuple[float, float]
+    robot_omega: float
+    stick_xy: tuple[float, float]
+    stick_th: float
+    wrist_end: tuple[float, float]
+    hand_end: tuple[float, float]
+    person_xy: tuple[float, float]
+    person_v: tuple[float, float]
+    heading: float
+    wheels: tuple[float, float]
+    wrist_stretch: float
+    hand_stretch: float
+    wrist_force: float
+    hand_force: float
+    robot_drive_force: float
+    person_drive_force: float
+
+    @property
+    def wrist_yaw(self) -> float:
+        """Wrist yaw, rad: the stick's angle relative to the base, within the joint limits."""
+        return self.stick_th - self.robot_th
+
+    def _wrist_at_limit(self) -> str:
+        """Which stop the wrist yaw is within 1 mrad of: "lower", "upper" or "" for neither."""
+        yaw, (lo, hi) = self.stick_th - self.robot_th, self.scene.wrist_yaw_limits
+        return "lower" if yaw <= lo + 1e-3 else "upper" if yaw >= hi - 1e-3 else ""
+
+    def _close_tick(self) -> None:
+        """End-of-tick bookkeeping: a `wrist_limit` event on reaching a stop, then the outcome."""
+        at_limit = self._wrist_at_limit()
+        if at_limit and not self._at_limit:
+            self._events.append(
+                Event(self.t, "wrist_limit", f"the wrist reached its {at_limit} limit")
+            )
+        self._at_limit = at_limit
+        if self.outcome is None:
+            self.outcome = self._decide()
+
+    def _decide(self) -> Outcome | None:
+        if self._contacts:
+            t, who, name = self._contacts[0]
+            return Outcome("collision", f"{who} touched {name}", t)
+        cfg, sc = self.config, self.scene
+        for label, stretch in (("wrist", self.wrist_stretch), ("hand", self.hand_stretch)):
+            if stretch > cfg.drop_stretch:
+                return Outcome(
+                    "dropped",
+                    f"the {label} grasp stretched {stretch:.3f} m "
+                    f"(> drop_stretch {cfg.drop_stretch:g} m)",
+                    self.t,
+                )
+        ws = sc.workspace
+        for label, (x, y) in (("wrist", self.wrist_end), ("hand", self.hand_end)):
+            if not ws.contains(x, y):
+                return Outcome(
+                    "out_of_bounds",
+                    f"the stick's {label} end left the workspace at ({x:.2f}, {y:.2f})",
+                    self.t,
+                )
+        (ax, ay), (bx, by), (gx, gy) = self.wrist_end, self.hand_end, sc.goal
+        d = _segment_point_distance(ax, ay, bx, by, gx, gy)
+        if d <= sc.goal_radius:
+            return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
+        return None
+
+    def drain_events(self) -> list[Event]:
+        """Events since the last call (contacts between robot and person, wrist limits)."""
+        out, self._events = self._events, []
+        return out
+
+    def truth(self) -> dict[str, tuple[float, ...] | float]:
+        """Ground truth of this tick for analysis and drawing (agents never see it).
+
+        Keys: `stick` centre pose (x m, y m, theta rad); `stick_ends` (wrist x, y, hand x, y) m;
+        `robot`, `human` true poses; `robot_twist` (v m/s, omega rad/s); `human_v` (vx, vy) m/s;
+        `grasp_force` (wrist, hand) N, impulse / dt of the last physics step; `grasp_stretch`
+        (wrist, hand) m; `wheels` (left, right) m/s; `drive_force` (robot, person) N, what each
+        drive pushed with.
+        """
+        x, y = self.robot_xy
+        vx, vy = self.robot_v
+        th = self.robot_th
+        return {
+            "stick": (self.stick_xy[0], self.stick_xy[1], _wrap(self.stick_th)),
+            "stick_ends": self.wrist_end + self.hand_end,
+            "robot": (x, y, _wrap(th)),
+            "robot_twist": (vx * math.cos(th) + vy * math.sin(th), self.robot_omega),
+            "human": (self.person_xy[0], self.person_xy[1], self.heading),
+            "human_v": self.person_v,
+            "grasp_force": (self.wrist_force, self.hand_force),
+            "grasp_stretch": (self.wrist_stretch, self.hand_stretch),
+            "wheels": self.wheels,
+            "drive_force": (self.robot_drive_force, self.person_drive_force),
+        }
