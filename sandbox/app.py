@@ -4,32 +4,24 @@ Each frame: pump the events through `InputHub` (and the camera's mouse handling)
 `runner.step()` (once per frame at 60 Hz; less in slow motion; not while paused), draw, flip,
 `clock.tick(fps)`. The runner is the same `EpisodeRunner` headless runs use, built by
 `sandbox.trial.build_trial`, so every trial is recorded the same way; the app has no control
-loop of its own and pacing is its only use of the wall clock.
+loop of its own and pacing is its only use of the wall clock. What reaches the display each
+frame, the frame times and screenshots are `sandbox.ui.frames`.
 """
 
 from __future__ import annotations
 
 import signal
 import threading
-import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pygame
 
 from agents.registry import AGENTS
 from sandbox import input as inp
-from sandbox.ui.camera import Camera
-from sandbox.ui.hud import (
-    HudState,
-    draw_banner,
-    draw_caption,
-    draw_help,
-    draw_notices,
-    draw_panel,
-)
+from sandbox.ui.camera import CameraMouse
+from sandbox.ui.frames import PANEL_EVERY, FrameTimes, Presenter, frame_stats, save_png
+from sandbox.ui.hud import draw_banner, draw_caption, draw_help, draw_notices, draw_panel
 from sandbox.ui.live import LiveTrial, TrialSettings
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import THEME, Fonts
@@ -37,9 +29,11 @@ from sandbox.ui.tour import Page, Tour
 from sandbox.ui.tuning import Tuner
 from scenes.loader import load_scene
 
+__all__ = ["App", "AppOptions", "run_default", "frame_stats", "SPEEDS", "NOTICE_FRAMES",
+           "PANEL_EVERY", "CAPTION_H"]  # fmt: skip
+
 SPEEDS = (1.0, 0.5, 0.25)
 NOTICE_FRAMES = 180
-PANEL_EVERY = 6  # frames between panel redraws when nothing else changed (10 Hz at 60 FPS)
 CAPTION_H = 190  # px under the world view for the tour's captions
 
 
@@ -92,21 +86,33 @@ class App:
         self.frame_no = 0
         self.paused, self.step_once, self.help, self.quit = False, False, False, False
         self.speed_i, self._acc, self._done_frames = 0, 0.0, 0
-        self.frame_ms: list[float] = []  # wall time of each frame's work, ms
-        self.frame_cpu_ms: list[float] = []  # CPU time of this thread in it (load-independent)
-        self.period_ms: list[float] = []
-        self._drag: tuple[int, int] | None = None
-        self._full_until = 0
-        self._last_cam: Camera | None = None
+        self.times = FrameTimes()
+        self.presenter = Presenter()
+        self.mouse = CameraMouse()
         self._layout()
         if tour is not None:
             self._apply_page(tour.page)
         else:
             self.start_trial()
 
+    @property
+    def frame_ms(self) -> list[float]:
+        """Wall time of each frame's work, ms."""
+        return self.times.work_ms
+
+    @property
+    def frame_cpu_ms(self) -> list[float]:
+        """CPU time of this thread in each frame's work, ms (independent of the machine's load)."""
+        return self.times.cpu_ms
+
+    @property
+    def period_ms(self) -> list[float]:
+        """The paced period of each frame, ms."""
+        return self.times.period_ms
+
     # --- layout -------------------------------------------------------------------------
     def _layout(self) -> None:
-        self._full_until = self.frame_no + 2
+        self.presenter.invalidate(self.frame_no)
         w, h = self.screen.get_size()
         pw = max(300, min(400, w // 3))
         cap = CAPTION_H if self.tour is not None and not self.tour.finished else 0
@@ -121,7 +127,7 @@ class App:
         """End the current trial (recorded as aborted) and start a new one."""
         self.live.begin(robot, start, human)
         self._done_frames, self._acc = 0, 0.0
-        self._full_until = self.frame_no + 2
+        self.presenter.invalidate(self.frame_no)
 
     # --- actions ------------------------------------------------------------------------
     def notify(self, text: str) -> None:
@@ -131,7 +137,7 @@ class App:
     def do(self, action: str) -> None:
         """Carry out one action of the key map."""
         ov = self.overlays
-        self._full_until = self.frame_no + 2  # the panel or the overlays change
+        self.presenter.invalidate(self.frame_no)  # the panel or the overlays change
         if action == inp.QUIT:
             if self.help:
                 self.help = False
@@ -187,13 +193,8 @@ class App:
         self.start_trial(robot=page.robot, start=page.start, human=page.human)
 
     def save_screenshot(self, path: str | None = None) -> str:
-        """Save the current frame as PNG (default: next to the recordings)."""
-        if path is None:
-            folder = Path(self.opts.record or ".")
-            folder.mkdir(parents=True, exist_ok=True)
-            path = str(folder / f"screenshot_{time.strftime('%Y%m%d-%H%M%S')}.png")
-        pygame.image.save(self.screen, path)
-        return path
+        """Save the current frame as PNG (default: next to the recordings); the path written."""
+        return save_png(self.screen, path, self.opts.record)
 
     # --- events -------------------------------------------------------------------------
     def handle_event(self, event: pygame.event.Event) -> None:
@@ -202,18 +203,8 @@ class App:
         if et in (pygame.VIDEORESIZE, pygame.WINDOWSIZECHANGED):
             self._layout()
             return
-        if et == pygame.MOUSEWHEEL and self.world.camera is not None:
-            about = self.world.camera.metres(*pygame.mouse.get_pos())
-            self.world.camera = self.world.camera.zoomed(1.1**event.y, about)
-            return
-        if et == pygame.MOUSEBUTTONDOWN and event.button in (1, 3):
-            self._drag = event.pos
-        elif et == pygame.MOUSEBUTTONUP:
-            self._drag = None
-        elif et == pygame.MOUSEMOTION and self._drag is not None and self.world.camera:
-            dx, dy = event.pos[0] - self._drag[0], event.pos[1] - self._drag[1]
-            self.world.camera = self.world.camera.panned(dx, dy)
-            self._drag = event.pos
+        self.world.camera, used = self.mouse.handle(event, self.world.camera)
+        if used:
             return
         if et == pygame.KEYDOWN and event.key == pygame.K_HOME:
             self._layout()
@@ -226,17 +217,18 @@ class App:
     # --- the frame ----------------------------------------------------------------------
     def frame(self) -> bool:
         """Pump events, advance the trial, draw and flip once; False when the app should quit."""
-        t0, c0 = time.perf_counter(), time.thread_time()
+        self.times.begin()
         for event in pygame.event.get():
             self.handle_event(event)
         if self.quit:
             return False
         self._simulate()
-        full = self._needs_full_frame()
-        self.draw(panel=full or self.frame_no % PANEL_EVERY == 0)
-        self._present(full)
-        self.frame_ms.append(1e3 * (time.perf_counter() - t0))
-        self.frame_cpu_ms.append(1e3 * (time.thread_time() - c0))
+        busy = self.help or bool(self.notices) or self.live.done
+        full = self.presenter.needs_full(self.frame_no, self.world.camera, busy)
+        self.draw(panel=full or self.presenter.panel_due(self.frame_no))
+        self.presenter.present(full, self.frame_no, self.world.camera, self.scene.workspace,
+                               self.world_rect, self.panel_rect)  # fmt: skip
+        self.times.end()
         self.frame_no += 1
         return True
 
@@ -260,31 +252,6 @@ class App:
             self._acc -= 1.0
             self.live.advance()
 
-    def _needs_full_frame(self) -> bool:
-        cam = self.world.camera
-        full = (self._full_until > self.frame_no or self.help or bool(self.notices)
-                or cam != self._last_cam or self.live.done)  # fmt: skip
-        self._last_cam = cam
-        return full
-
-    def _present(self, full: bool) -> None:
-        """Send the frame to the display: everything when something besides the team changed,
-        else the workspace (with a margin for rollouts) and, at 10 Hz, the panel. On X11 this
-        halves what the X server copies per frame."""
-        if full:
-            pygame.display.flip()
-            return
-        cam, ws = self.world.camera, self.scene.workspace
-        assert cam is not None
-        m = 0.6  # m around the workspace where plans and the person may be drawn
-        x0, y0 = cam.px(ws.x_min - m, ws.y_max + m)
-        x1, y1 = cam.px(ws.x_max + m, ws.y_min - m)
-        rects = [pygame.Rect(int(x0), int(y0), int(x1 - x0) + 1, int(y1 - y0) + 1).clip(
-            self.world_rect)]  # fmt: skip
-        if self.frame_no % PANEL_EVERY == 0:
-            rects.append(self.panel_rect)
-        pygame.display.update(rects)
-
     def draw(self, panel: bool = True) -> None:
         """Draw the world, the panel (unless `panel` is False) and whatever sits on top."""
         live = self.live
@@ -292,7 +259,8 @@ class App:
         self.world.draw(self.screen, view, live.tick)
         info = live.tick.info if live.tick is not None else {}
         if panel:
-            draw_panel(self.screen, self.panel_rect, self.fonts, self._hud(), info, live.trace,
+            hud = live.hud_state(self.paused, SPEEDS[self.speed_i], self.times.recent_median())
+            draw_panel(self.screen, self.panel_rect, self.fonts, hud, info, live.trace,
                        self.overlays)  # fmt: skip
         if live.runner is not None and live.runner.outcome is not None:
             hint = "R: again   N: next start   C: next controller"
@@ -308,26 +276,6 @@ class App:
             rows = [(b.label, b.help) for b in self.hub.bindings] + list(inp.MOVE_HELP)
             draw_help(self.screen, self.fonts, rows)
 
-    def _hud(self) -> HudState:
-        live, tick = self.live, self.live.tick
-        state = "finished" if live.done else ("paused" if self.paused else "running")
-        speed = SPEEDS[self.speed_i]
-        t = tick.t if tick is not None else 0.0
-        status = f"{state}   t = {t:5.1f} s" + ("" if speed == 1 else f"   slow motion {speed:g}x")
-        if tick is not None and "grasp_force" in tick.truth:
-            f = np.asarray(tick.truth["grasp_force"], dtype=float)
-            status += f"   pull {float(np.max(f)):3.0f} N"
-        title = {"icmpc": "IC-MPC", "vanilla": "Vanilla-MPC", "icmpc:paper": "IC-MPC (paper)"}
-        return HudState(
-            title=title.get(live.robot, live.robot),
-            subtitle=f"{self.scene.name}, start {live.start}, trial {live.trial_no}",
-            status=status,
-            person=self.hub.person_source if live.interactive else live.human,
-            tuning=self.tuner.rows(live.agent),
-            trials=live.trials,
-            frame_ms=float(np.median(self.frame_ms[-60:])) if self.frame_ms else None,
-        )
-
     # --- the loop -----------------------------------------------------------------------
     def run(self) -> int:
         """Frames until quit (or `frames`), paced at `fps`; the trial is closed on every exit."""
@@ -337,10 +285,9 @@ class App:
                 if not self.frame():
                     break
                 if self.opts.pace:
-                    self.period_ms.append(float(self.clock.tick(self.opts.fps)))
+                    self.times.period_ms.append(float(self.clock.tick(self.opts.fps)))
             if self.opts.screenshot:
-                Path(self.opts.screenshot).parent.mkdir(parents=True, exist_ok=True)
-                pygame.image.save(self.screen, self.opts.screenshot)
+                save_png(self.screen, self.opts.screenshot)
         except KeyboardInterrupt:
             self.live.discard("aborted", "interrupted (Ctrl-C)")
         except BaseException as exc:
@@ -348,7 +295,7 @@ class App:
             raise
         finally:
             if self.opts.stats:
-                print(frame_stats(self.frame_ms, self.period_ms))
+                print(self.times.summary())
             self.close()
         return 0
 
@@ -366,19 +313,6 @@ def _terminate_as_interrupt() -> None:
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, handler)
-
-
-def frame_stats(work_ms: list[float], period_ms: list[float]) -> str:
-    """Median and p99 of the work per frame (and of the paced period), ms."""
-    if not work_ms:
-        return "no frames"
-    w = np.asarray(work_ms[1:] or work_ms)  # the first frame pays for caches
-    text = (f"frames {len(work_ms)}: work per frame median {np.median(w):.2f} ms, "
-            f"p99 {np.percentile(w, 99):.2f} ms, max {w.max():.2f} ms")  # fmt: skip
-    if period_ms:
-        p = np.asarray(period_ms[1:] or period_ms)
-        text += f"; frame period median {np.median(p):.1f} ms, p99 {np.percentile(p, 99):.1f} ms"
-    return text
 
 
 def run_default() -> int:

@@ -1,10 +1,12 @@
-"""The camera: the only place where metres become pixels (map frame y up, screen y down)."""
+"""The camera: the only place where metres become pixels (map frame y up, screen y down), and
+`CameraMouse`, the mouse that zooms and pans it."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+import pygame
 
 
 @dataclass(frozen=True)
@@ -75,3 +77,26 @@ class Camera:
     def length(self, metres: float) -> float:
         """A length in pixels."""
         return metres * self.scale
+
+
+class CameraMouse:
+    """The mouse on the world view: the wheel zooms about the pointer, a left or right drag pans."""
+
+    def __init__(self) -> None:
+        self._drag: tuple[int, int] | None = None  # px where the drag was last seen
+
+    def handle(self, event: pygame.event.Event, cam: Camera | None) -> tuple[Camera | None, bool]:
+        """The camera after `event`, and True when the event is used up (a zoom or a pan step);
+        button presses and releases are left for the key map too."""
+        et = event.type
+        if et == pygame.MOUSEWHEEL and cam is not None:
+            return cam.zoomed(1.1**event.y, cam.metres(*pygame.mouse.get_pos())), True
+        if et == pygame.MOUSEBUTTONDOWN and event.button in (1, 3):
+            self._drag = event.pos
+        elif et == pygame.MOUSEBUTTONUP:
+            self._drag = None
+        elif et == pygame.MOUSEMOTION and self._drag is not None and cam is not None:
+            dx, dy = event.pos[0] - self._drag[0], event.pos[1] - self._drag[1]
+            self._drag = event.pos
+            return cam.panned(dx, dy), True
+        return cam, False

@@ -1,6 +1,7 @@
 """The app's trials: each one an `EpisodeRunner` from `sandbox.trial.build_trial` (recorded the
 same way as headless runs), advanced one `step()` at a time, with what the HUD shows about it
-(entropy trace, stick trail, the log of outcomes). It draws nothing and reads no clock."""
+(entropy trace, stick trail, the log of outcomes, `hud_state`). It draws nothing and reads no
+clock."""
 
 from __future__ import annotations
 
@@ -8,17 +9,20 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from agents.registry import AGENTS, make_agent, split_spec
 from agents.runner import EpisodeRunner
 from agents.types import Tick
 from sandbox.input import HubHuman, InputHub
 from sandbox.trial import TrialSpec, build_trial
-from sandbox.ui.hud import EntropyTrace
+from sandbox.ui.hud import EntropyTrace, HudState
 from sandbox.ui.tuning import TunedAgent, Tuner
 from scenes.model import Scene
 
 CONTROLLERS = ("icmpc", "vanilla", "icmpc:paper", "straight", "stop")
 KEYBOARD = ("keyboard", "interactive", "pad", "joystick")  # --human names for the live person
+TITLES = {"icmpc": "IC-MPC", "vanilla": "Vanilla-MPC", "icmpc:paper": "IC-MPC (paper)"}
 
 
 @dataclass(frozen=True)
@@ -163,3 +167,25 @@ class LiveTrial:
     def plan_dt(self) -> float:
         """Seconds per plan step, for the person's predicted path."""
         return float(getattr(getattr(self.agent, "config", None), "dt", 0.25))
+
+    def hud_state(self, paused: bool, speed: float, frame_ms: float | None) -> HudState:
+        """What the panel says about this trial: the controller, scene, start and trial number,
+        the status (running/paused/finished, t s, the slow-motion factor `speed` when not 1,
+        the largest grasp pull N), who walks the person, the tuning rows and the trial log;
+        `frame_ms` is the app's recent work per frame."""
+        tick = self.tick
+        state = "finished" if self.done else ("paused" if paused else "running")
+        t = tick.t if tick is not None else 0.0
+        status = f"{state}   t = {t:5.1f} s" + ("" if speed == 1 else f"   slow motion {speed:g}x")
+        if tick is not None and "grasp_force" in tick.truth:
+            f = np.asarray(tick.truth["grasp_force"], dtype=float)
+            status += f"   pull {float(np.max(f)):3.0f} N"
+        return HudState(
+            title=TITLES.get(self.robot, self.robot),
+            subtitle=f"{self.scene.name}, start {self.start}, trial {self.trial_no}",
+            status=status,
+            person=self.hub.person_source if self.interactive else self.human,
+            tuning=self.tuner.rows(self.agent),
+            trials=self.trials,
+            frame_ms=frame_ms,
+        )
