@@ -31,13 +31,14 @@ in their velocity where the stick lets it (across it, swinging), which the robot
 reads; it does not drag the robot.
 
 Who leads the stick over. While the robot's end is behind an obstacle not yet passed and not yet
-clear of it on their side, a person abreast of that end or ahead of it does not walk on toward
-the goal, which would carry the stick into the obstacle: they step across toward their side and
-pull the robot's end over, firmly (`insist_speed`, the whole of `person_max_force`, which beats
-the grip of the robot's wheels), so the robot is dragged their way and their velocity shows
-where they are going. Side by side with the robot on the other side, this is how a person who
-has made up their mind takes the team their way. A person further than `LEAD_FROM` behind the
-robot's end lets it lead. At a wrist yaw stop the stick is rigid with
+clear of it on their side, and the stick runs across the obstacle-goal axis (more across than
+along it: the two abreast), the person does not walk on toward the goal, which would carry the
+stick into the obstacle: they step across toward their side and pull the robot's end over,
+firmly (`insist_speed`, the whole of `person_max_force`, which beats the grip of the robot's
+wheels), so the robot is dragged their way and their velocity shows where they are going. Side
+by side with the robot on the other side, this is how a person who has made up their mind
+takes the team their way. In single file (the stick along the axis) the end behind follows the
+one ahead round the obstacle, so they walk on. At a wrist yaw stop the stick is rigid with
 the base and a step across it would shove the robot round: there they keep the robot's pace
 across the stick too (up to `lead_speed`), as a person feels the stick go stiff. While the stick
 or their body comes within `stick_clearance` of an obstacle they bend their path toward their
@@ -76,7 +77,6 @@ ARC_ROOM = 0.05  # m, room beyond personal_space a swing ahead must leave
 ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
 TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
 WRONG_WAY = 0.02  # m/s, sideways speed of the robot's end toward the other side that counts
-LEAD_FROM = 0.3  # m a person may be behind the robot's end, along the axis, and still lead it
 
 
 def _extent(ob: Obstacle) -> float:
@@ -94,7 +94,7 @@ class CommittedHuman:
         side: "left", "right" or "random".
         config: walking parameters.
         lead_over: whether they drag the robot's end over to their side (see "Who leads the
-            stick over" in the module docstring); the responsive person walks without it.
+            stick over" in the module docstring); False walks on regardless.
     """
 
     def __init__(
@@ -282,10 +282,10 @@ class CommittedHuman:
         self, obs: Observation, sc: Scene, ux: float, uy: float
     ) -> tuple[float, float, bool]:
         """Lead the stick over: while the robot's end is behind the active obstacle and not yet
-        clear of it on their side, a person abreast of that end or ahead of it (not more than
-        `LEAD_FROM` behind it) takes no step toward the goal: they walk across toward their
-        side, pulling the robot's end over at up to `insist_speed`. Returns the direction and
-        whether they are leading the stick over."""
+        clear of it on their side, and the stick runs more across the obstacle-goal axis than
+        along it, take no step toward the goal: walk across toward the side, pulling the
+        robot's end over at up to `insist_speed`. Returns the direction and whether they are
+        leading the stick over."""
         if not self.lead_over:
             return ux, uy, False
         hx, hy, _ = obs.tf_map_human
@@ -295,7 +295,9 @@ class CommittedHuman:
         wx, wy, _, _ = self._wrist(obs, sc)
         clear = (wx - p.cx) * p.nx + (wy - p.cy) * p.ny > p.extent + self.config.personal_space
         w_along = p.along(wx, wy)
-        if clear or w_along > 0.0 or p.along(hx, hy) < w_along - LEAD_FROM:
+        ax, ay = unit(hx - wx, hy - wy)
+        abreast = abs(ax * p.dx + ay * p.dy) < ABREAST  # the stick more across the axis than along
+        if clear or w_along > 0.0 or not abreast:
             return ux, uy, False
         fwd = ux * p.dx + uy * p.dy
         if fwd > 0.0:

@@ -19,10 +19,9 @@ undecided they edge forward along the axis at the pace of the robot's end, at mo
 L = 0: the side the stick is on, LEFT on a tie). Once committed they keep the side and walk
 around every obstacle on it as the committed person does
 (`agents.humans.committed.CommittedHuman`, walking settings from the `committed` section),
-except that they do not drag the robot's end over to their side (they took the side from the
-robot's motion), and, like anyone, they do not walk into an obstacle in their lane
-(`SideWalker.guard`). The cues are the person's own reading of the motion, not the robot's
-inference model, so a robot is not rewarded for matching its own model of the person.
+and, like anyone, they do not walk into an obstacle in their lane (`SideWalker.guard`). The
+cues are the person's own reading of the motion, not the robot's inference model, so a robot
+is not rewarded for matching its own model of the person.
 
 `--set responsive.KEY=VALUE` sets the decision parameters below; `--set committed.KEY=VALUE`
 the walking ones (speed, acceleration, clearances).
@@ -129,7 +128,7 @@ class SideWalker:
 
     def __init__(self, walk: CommittedConfig | None = None) -> None:
         self.walk = walk or CommittedConfig()
-        self.sides = {s: CommittedHuman(s, self.walk, lead_over=False) for s in ("left", "right")}
+        self.sides = {s: CommittedHuman(s, self.walk) for s in ("left", "right")}
         self.axis = (0.0, 0.0, 0.0, -1.0)
         self.cmd = (0.0, 0.0)
         self._t = 0.0
