@@ -113,6 +113,7 @@ def test_scenes_lists_every_scene_and_start(capsys) -> None:  # type: ignore[no-
     for name in ("lab", "two_obstacles", "corridor"):
         assert f"\n{name}: " in f"\n{out}"
     assert out.count("start side") == 3 and "start behind" in out and "start front" in out
+    assert out.count("yaw -85.5 to 256.5 deg") == 3  # the Stretch's wrist stops, every scene
     assert main(["scenes", "lab", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["starts"] == ["side", "behind", "front"]
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from typing import Any
 
@@ -30,6 +31,11 @@ def describe(scene: Any) -> str:
         f"  workspace x [{ws.x_min:g}, {ws.x_max:g}] y [{ws.y_min:g}, {ws.y_max:g}] m"
         f"{' walled' if ws.walls else ' (floor marking)'}; goal ({scene.goal[0]:g}, "
         f"{scene.goal[1]:g}) r {scene.goal_radius:g} m; stick {scene.stick_length:g} m"
+    )
+    lo, hi = (math.degrees(a) for a in scene.wrist_yaw_limits)
+    wx, wy = scene.wrist_xy
+    lines.append(
+        f"  robot wrist at ({wx:g}, {wy:g}) m in the base frame, yaw {lo:.1f} to {hi:.1f} deg"
     )
     for ob in scene.obstacles:
         size = {"box": f"{ob.size[0]:g} x {ob.size[1]:g} m", "circle": f"r {ob.radius:g} m"}
