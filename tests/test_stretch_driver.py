@@ -98,7 +98,8 @@ def read_source_api(pkg: Path) -> dict:
 def test_the_recording_covers_every_method_the_driver_uses():
     for name, params in DATA["methods"].items():
         assert params is not None, f"{name} is missing from stretch_body {DATA['version']}"
-    used = set(Path("agents/stretch/driver.py").read_text().split("."))
+    files = ("agents/stretch/driver.py", "agents/stretch/startup.py")
+    used = {s for f in files for s in Path(f).read_text().split(".")}
     for method in ("startup", "push_command", "set_velocity", "move_to", "disable_torque"):
         assert any(s.startswith(method) for s in used)
 

@@ -9,14 +9,15 @@ clock — the one place in the project that waits on real time:
 
 `reset` starts the robot (failing with a clear message when `startup()` returns False, a device
 is not valid or the robot is not homed: stretch_body reports those by return values, not by
-raising), disables the wrist yaw torque so the stick swings freely, moves the lift and the arm
-once to the scene's carrying height and extension (then they hold), and waits for motion
-capture. The wrist torque is disabled again after every runstop release, for `torque_settle`
-seconds, because stretch_body's runstop sentry re-enables it. `close()` stops the base and
-calls `robot.stop()`; the runner calls it on every ending, including exceptions and Ctrl-C
-(stretch_body's own SIGINT handler is replaced by the previous one so Ctrl-C stays a
-KeyboardInterrupt). With `dry_run` nothing is actuated: the agent's commands are computed and
-recorded, the base, lift and arm never move (the wrist is still made free).
+raising; the checks and the waits below live in `agents.stretch.startup`), disables the wrist
+yaw torque so the stick swings freely, moves the lift and the arm once to the scene's carrying
+height and extension (then they hold), and waits for motion capture. The wrist torque is
+disabled again after every runstop release, for `torque_settle` seconds, because stretch_body's
+runstop sentry re-enables it. `close()` stops the base and calls `robot.stop()`; the runner
+calls it on every ending, including exceptions and Ctrl-C (stretch_body's own SIGINT handler is
+replaced by the previous one so Ctrl-C stays a KeyboardInterrupt). With `dry_run` nothing is
+actuated: the agent's commands are computed and recorded, the base, lift and arm never move (the
+wrist is still made free).
 
 Observations: base pose from motion capture (the robot's rigid body, offset by
 `tf_base_marker`), odometry velocity from `base.status` (x_vel, theta_vel), wrist yaw from the
@@ -29,8 +30,6 @@ from __future__ import annotations
 
 import logging
 import math
-import signal
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -40,6 +39,14 @@ import numpy as np
 from agents.geometry import compose, inverse, stick_pose_scalar
 from agents.stretch.clock import Clock, MonotonicClock
 from agents.stretch.mocap import MocapConfig, MocapError, PoseSource
+from agents.stretch.startup import (
+    StretchError,
+    load_stretch_robot,
+    move_arm,
+    preflight,
+    start_robot,
+    wait_for_bodies,
+)
 from agents.types import Event, HumanCommand, Observation, Outcome, RobotCommand
 
 if TYPE_CHECKING:
@@ -47,9 +54,7 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-
-class StretchError(RuntimeError):
-    """The robot cannot be used (not installed, startup failed, a device not valid, not homed)."""
+__all__ = ["StretchConfig", "StretchDriver", "StretchError", "load_stretch_robot"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,17 +93,6 @@ class StretchConfig:
                 raise ValueError(f"{name}: expected a positive number, got {getattr(self, name)}")
         if self.base_accel < 0:
             raise ValueError(f"base_accel: expected >= 0 m/s^2, got {self.base_accel}")
-
-
-def load_stretch_robot() -> Any:
-    """A `stretch_body.robot.Robot`, imported here and nowhere else."""
-    try:
-        from stretch_body.robot import Robot
-    except ImportError as exc:
-        raise StretchError(
-            f"stretch_body is not installed ({exc}); on the robot: pip install -e '.[robot]'"
-        ) from None
-    return Robot()
 
 
 def _segment_distance(
@@ -160,9 +154,17 @@ class StretchDriver:
                 self._start_robot()
             self.wrist.disable_torque()
             if not self.dry_run:
-                self._move_arm(scene.lift_height, scene.arm_extension)
+                cfg = self.config
+                move_arm(
+                    self.robot,
+                    self.clock,
+                    scene.lift_height,
+                    scene.arm_extension,
+                    tolerance=cfg.position_tolerance,
+                    timeout=cfg.move_timeout,
+                )
             self.mocap.start()
-            self._wait_for_bodies()
+            wait_for_bodies(self.mocap, self.mocap_config, self.clock)
         except BaseException:
             self.close()
             raise
@@ -221,73 +223,9 @@ class StretchDriver:
     # -- start ------------------------------------------------------------------------------
     def _start_robot(self) -> None:
         robot = self.robot_factory()
-        main = threading.current_thread() is threading.main_thread()
-        previous = signal.getsignal(signal.SIGINT) if main else None
-        try:
-            ok = robot.startup()
-        finally:
-            if main:  # stretch_body installs a handler that raises its own exception
-                signal.signal(signal.SIGINT, previous)
-        self.robot = robot
-        if not ok:
-            raise StretchError(
-                "stretch_body: Robot.startup() returned False; check that the robot is powered, "
-                "that no other process holds it (stretch_free_robot_process.py) and the "
-                "messages above"
-            )
-        self.wrist = robot.end_of_arm.get_joint("wrist_yaw")
-        if self.wrist is None:
-            raise StretchError("stretch_body: the end-of-arm tool has no wrist_yaw joint")
-        devices = {
-            "pimu": robot.pimu,
-            "base left wheel": robot.base.left_wheel,
-            "base right wheel": robot.base.right_wheel,
-            "lift": robot.lift.motor,
-            "arm": robot.arm.motor,
-            "end of arm": robot.end_of_arm,
-            "wrist yaw": self.wrist,
-        }
-        invalid = [name for name, dev in devices.items() if not dev.hw_valid]
-        if invalid:
-            raise StretchError(
-                f"stretch_body: device not valid: {', '.join(invalid)} (hw_valid is False); "
-                "check its cable and run stretch_robot_system_check.py"
-            )
-        if not robot.is_homed():
-            raise StretchError("the robot is not homed; run stretch_robot_home.py first")
-
-    def _move_arm(self, lift: float, arm: float) -> None:
-        """Move lift and arm once, then wait until both are there."""
-        robot, tol = self.robot, self.config.position_tolerance
-        robot.lift.move_to(lift)
-        robot.arm.move_to(arm)
-        robot.push_command()
-        deadline = self.clock.now() + self.config.move_timeout
-        while True:
-            at_lift = abs(robot.lift.status["pos"] - lift) <= tol
-            at_arm = abs(robot.arm.status["pos"] - arm) <= tol
-            if at_lift and at_arm:
-                return
-            if self.clock.now() > deadline:
-                raise StretchError(
-                    f"lift/arm did not reach {lift:.3f} m / {arm:.3f} m within "
-                    f"{self.config.move_timeout:g} s (at {robot.lift.status['pos']:.3f} m / "
-                    f"{robot.arm.status['pos']:.3f} m); is the runstop pressed?"
-                )
-            self.clock.sleep_until(self.clock.now() + 0.05)
-
-    def _wait_for_bodies(self) -> None:
-        cfg = self.mocap_config
-        deadline = self.clock.now() + cfg.ready_timeout
-        names = (cfg.robot_body, cfg.human_body)
-        while any(self.mocap.pose(n) is None for n in names):
-            if self.clock.now() > deadline:
-                missing = [n for n in names if self.mocap.pose(n) is None]
-                raise MocapError(
-                    f"motion capture: no frames of {', '.join(missing)} within "
-                    f"{cfg.ready_timeout:g} s (seen: {', '.join(self.mocap.names()) or 'nothing'})"
-                )
-            self.clock.sleep_until(self.clock.now() + 0.02)
+        started = start_robot(robot)
+        self.robot = robot  # from here on close() releases it, also when a check fails
+        self.wrist = preflight(robot, started)
 
     def _start_events(self, scene: Scene, start: str, obs: Observation) -> list[Event]:
         try:
