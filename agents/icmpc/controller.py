@@ -1,4 +1,4 @@
-"""IC-MPC on the robot: the `IcmpcAgent` (Agent protocol) and its config.
+"""IC-MPC on the robot: the `IcmpcAgent` (Agent protocol) and its registry factory.
 
 Two profiles (method.md §4, §5), chosen by `IcmpcConfig.profile`:
 
@@ -46,18 +46,24 @@ import math
 import time
 from collections import deque
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from agents.config import ConfigError, apply_overrides
+from agents.config import ConfigError
 from agents.geometry import stick_ends, stick_pose_scalar, tf_robot_obj
 from agents.icmpc import paper, reference, winding
+from agents.icmpc.config import (
+    PROFILES,
+    VELOCITY_SOURCES,
+    IcmpcConfig,
+    build_config,
+    profile_config,
+)
 from agents.icmpc.costs import PaperCost, ReferenceCost
 from agents.icmpc.dynamics import PX, StickRollout, UnicycleRollout
 from agents.icmpc.mppi import FloatArray, Mppi
-from agents.registry import UnknownNameError
 from agents.types import STOP, Decision, Observation, RobotCommand
 
 # heavy entries a recording keeps only with --debug: without rollouts_xy the samples' costs
@@ -69,6 +75,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "PROFILES",
+    "VELOCITY_SOURCES",
     "IcmpcAgent",
     "IcmpcConfig",
     "VelocityEstimator",
@@ -76,58 +83,6 @@ __all__ = [
     "make_icmpc",
     "profile_config",
 ]
-
-PROFILES = ("reference", "paper")
-VELOCITY_SOURCES = ("difference", "measured")
-
-
-@dataclass(frozen=True)
-class IcmpcConfig:
-    """Every planner parameter and cost weight. Defaults are the reference profile (§4)."""
-
-    profile: str = "reference"  # "reference" (method.md §4) or "paper" (§5)
-    samples: int = 100  # K, sampled control sequences per plan
-    horizon: int = 15  # T, steps per rollout
-    dt: float = 0.25  # s, rollout step
-    temperature: float = 1.0  # lambda, cost units
-    noise_v: float = 0.25  # Sigma_vv, (m/s)^2
-    noise_omega: float = 1.0  # Sigma_ww, (rad/s)^2
-    v_min: float = 0.0  # m/s (the robot never reverses)
-    v_max: float = 0.3  # m/s
-    omega_max: float = 1.0  # rad/s, omega in [-omega_max, omega_max]
-    discount: float = 1.0  # gamma on the running cost, per step (paper: 0.95)
-    w_obs: float = 1.0  # weight of J_obs, cost per step
-    w_ent: float = 1.0  # weight of the entropy, cost per bit per step (Vanilla-MPC: 0)
-    w_goal: float = 1.0  # weight of the terminal cost, cost per m^2
-    clearance: float = 0.5  # delta, m: J_obs = max(0, -log2(d / delta))
-    stop_base_radius: float = 0.1  # m, stop when the base is this close to the goal
-    stop_object_radius: float = 0.25  # m, or when the stick centre is this close
-    velocity_window: float = 0.1  # s, finite-difference span of the person's velocity
-    human_velocity: str = "difference"  # "difference" (the study) or "measured" (obs field)
-    show_rollouts: int = 30  # sampled rollouts copied into Decision.info
-
-    def __post_init__(self) -> None:
-        _check(self.profile in PROFILES, "profile", f"one of {PROFILES}", self.profile)
-        _check(self.human_velocity in VELOCITY_SOURCES, "human_velocity",
-               f"one of {VELOCITY_SOURCES}", self.human_velocity)  # fmt: skip
-        for name in ("samples", "horizon"):
-            _check(getattr(self, name) >= 1, name, "an integer >= 1", getattr(self, name))
-        for name in ("dt", "temperature", "noise_v", "noise_omega", "clearance", "omega_max"):
-            _check(getattr(self, name) > 0, name, "a positive number", getattr(self, name))
-        _check(0 < self.discount <= 1, "discount", "gamma in (0, 1]", self.discount)
-        _check(self.v_min <= self.v_max, "v_max", f"a speed >= v_min = {self.v_min}", self.v_max)
-        _check(self.omega_max * self.dt < math.pi, "omega_max", "omega_max * dt < pi",
-               self.omega_max)  # fmt: skip
-        for name in ("w_obs", "w_ent", "w_goal", "stop_base_radius", "stop_object_radius"):
-            _check(getattr(self, name) >= 0, name, "a number >= 0", getattr(self, name))
-        _check(self.velocity_window >= 0, "velocity_window", "a duration >= 0 s",
-               self.velocity_window)  # fmt: skip
-        _check(self.show_rollouts >= 0, "show_rollouts", "an integer >= 0", self.show_rollouts)
-
-
-def _check(ok: bool, name: str, expected: str, got: Any) -> None:
-    if not ok:
-        raise ValueError(f"{name}: expected {expected}, got {got!r}")
 
 
 def _check_finite(obs: Observation, measured: bool) -> None:
@@ -139,16 +94,6 @@ def _check_finite(obs: Observation, measured: bool) -> None:
         values += tuple(obs.v_map_human)
     if not all(math.isfinite(v) for v in values):
         raise ValueError(f"non-finite observation at t = {obs.t:.3f} s: {obs}")
-
-
-def profile_config(profile: str | None) -> IcmpcConfig:
-    """The defaults of a profile: "reference" (None) or "paper" (discount 0.95)."""
-    name = profile or "reference"
-    if name not in PROFILES:
-        raise ValueError(f"profile: expected one of {PROFILES}, got {name!r}")
-    if name == "paper":
-        return IcmpcConfig(profile="paper", discount=0.95)
-    return IcmpcConfig()
 
 
 class VelocityEstimator:
@@ -370,22 +315,6 @@ class IcmpcAgent:
             "nonfinite_costs": step.nonfinite,
             "debug_keys": DEBUG_KEYS,
         }
-
-
-def build_config(variant: str | None, section: Mapping[str, Any] | None, where: str) -> IcmpcConfig:
-    """The profile named by `variant` (or by a `profile` override), then the overrides.
-
-    Raises:
-        UnknownNameError: an unknown variant. ConfigError: a bad override.
-    """
-    table = dict(section or {})
-    profile = str(table.pop("profile", None) or variant or "reference")
-    if profile not in PROFILES:
-        raise UnknownNameError(
-            f"unknown robot '{where}:{profile}'; expected {where} (the reference profile) "
-            f"or {where}:paper"
-        )
-    return apply_overrides(profile_config(profile), table, where)
 
 
 def make_icmpc(variant: str | None, overrides: Mapping[str, Mapping[str, Any]]) -> IcmpcAgent:
