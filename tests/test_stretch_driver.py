@@ -200,7 +200,11 @@ def test_icmpc_on_the_fake_robot_stays_in_limits_reaches_the_goal_and_stops_the_
         c = t.robot_cmd
         assert 0.0 <= c.v <= 0.3 and abs(c.omega) <= 1.0
         assert max(abs(c.v - 0.5 * SEP * c.omega), abs(c.v + 0.5 * SEP * c.omega)) <= 0.3 + 1e-9
-        assert abs(c.v - prev.v) <= 0.3 / 15 + 1e-9
+        if any(e.kind == "safety_stop" for e in t.events):
+            # a plan slower than the wall-clock deadline (a stalled machine) stops at once
+            assert c == STOP and "plan_overrun" in [e.kind for e in t.events], t.events
+        else:
+            assert abs(c.v - prev.v) <= 0.3 / 15 + 1e-9  # otherwise the speed ramps
         prev = c
     assert max(t.robot_cmd.v for t in ticks) > 0.1
     robot = s.lab.robot
