@@ -18,26 +18,8 @@ The agent sees the `Observation` and the `Scene` only. The stick pose comes from
 through `agents.geometry`. The person's velocity is estimated as in the study, by a finite
 difference of the tracked position over at least 0.1 s (`VelocityEstimator`).
 
-`Decision.info` keys (stable; the HUD and the recorder read them):
-    profile            "reference" or "paper"
-    strategies         labels of the strategies, e.g. ("LEFT", "RIGHT")
-    posterior          P over the strategies now, tuple of floats (robot action: unit heading)
-    entropy_bits       H of that posterior, bits
-    mode, mode_index   the most likely strategy (label, index); ties go to the lower index
-    winding            winding numbers of the object's path so far, tuple (m,), turns
-    v_human            the person's estimated velocity used by the plan, (vx, vy) m/s, map
-    stopped            True when the stop rule fired (no plan this tick)
-    plan_u             the plan U after the update, (T, 2) (v m/s, omega rad/s)
-    plan_xy            the plan's positions after each step, (T, 2) m: the base (reference)
-                       or the stick centre (paper); plan_frame says which
-    rollouts_xy        the first `show_rollouts` samples (an unbiased subset), (k, T, 2) m
-    rollout_costs      their total costs S_k, (k,); rollout_weights their weights, (k,)
-    cost_obs, cost_ent the chosen plan's weighted (and discounted) running terms
-    cost_goal          its weighted terminal term; cost_perturbation the weighted mean of the
-                       samples' perturbation costs (equal to that of the update); cost_total
-    nonfinite_costs    samples whose cost was NaN or inf this tick (they get zero weight)
-    plan_ms            time spent in `act`, ms (time.perf_counter; never used to decide)
-    debug_keys         the entries a recording keeps only with --debug (`DEBUG_KEYS`)
+Each tick's `Decision.info` (belief, plan, cost terms; the keys the HUD and the recorder read)
+is built by `agents.icmpc.info`, which documents every key; `DEBUG_KEYS` is re-exported here.
 """
 
 from __future__ import annotations
@@ -62,18 +44,16 @@ from agents.icmpc.config import (
     profile_config,
 )
 from agents.icmpc.costs import PaperCost, ReferenceCost
-from agents.icmpc.dynamics import PX, StickRollout, UnicycleRollout
+from agents.icmpc.dynamics import StickRollout, UnicycleRollout
+from agents.icmpc.info import DEBUG_KEYS, belief_info, plan_info
 from agents.icmpc.mppi import FloatArray, Mppi
 from agents.types import STOP, Decision, Observation, RobotCommand
-
-# heavy entries a recording keeps only with --debug: without rollouts_xy the samples' costs
-# and weights mean little, and plan_u follows from plan_xy for analysis purposes
-DEBUG_KEYS = ("plan_u", "rollouts_xy", "rollout_costs", "rollout_weights")
 
 if TYPE_CHECKING:
     from scenes.model import Scene
 
 __all__ = [
+    "DEBUG_KEYS",
     "PROFILES",
     "VELOCITY_SOURCES",
     "IcmpcAgent",
@@ -214,7 +194,7 @@ class IcmpcAgent:
         p_now = np.array(obj[:2])
         w_now = self.tracker.update(p_now)
         post = self._posterior_now(p_now, th, v_h, w_now)
-        info: dict[str, Any] = self._belief_info(post, w_now, v_h)
+        info = belief_info(cfg.profile, self.labels, post, w_now, v_h)
         gx, gy = self.goal
         if (
             math.hypot(x - gx, y - gy) < cfg.stop_base_radius
@@ -225,7 +205,7 @@ class IcmpcAgent:
         state0 = np.array([x, y, th])
         self._set_context(obs, p_now, w_now, v_h)
         u = self.mppi.command(state0, u_last=np.array(obs.v_robot, dtype=np.float64))
-        info.update(self._plan_info(state0))
+        info.update(plan_info(self.mppi, self.cost, cfg, state0))
         info["plan_ms"] = 1e3 * (time.perf_counter() - t0)
         return Decision(RobotCommand(float(u[0]), float(u[1])), info)
 
@@ -250,23 +230,6 @@ class IcmpcAgent:
             return out
         return reference.posterior(p_now, v_h, heading, self.obstacles[0], self.goal)[0]
 
-    def _belief_info(
-        self, post: FloatArray, w_now: FloatArray, v_h: tuple[float, float]
-    ) -> dict[str, Any]:
-        k = int(np.argmax(post))
-        h = float(reference.entropy_bits(post[None])[0])
-        return {
-            "profile": self.config.profile,
-            "strategies": self.labels,
-            "posterior": tuple(float(p) for p in post),
-            "entropy_bits": h,
-            "mode": self.labels[k],
-            "mode_index": k,
-            "winding": tuple(float(w) for w in w_now),
-            "v_human": (float(v_h[0]), float(v_h[1])),
-            "stopped": False,
-        }
-
     def _set_context(
         self, obs: Observation, p_now: FloatArray, w_now: FloatArray, v_h: tuple[float, float]
     ) -> None:
@@ -285,36 +248,6 @@ class IcmpcAgent:
         else:
             r = tf_robot_obj(np.asarray(scene.wrist_xy), obs.wrist_yaw, scene.stick_length)
             self.cost.context(self.obstacles, self.goal, r[:2], v_h)
-
-    def _plan_info(self, state0: FloatArray) -> dict[str, Any]:
-        """The chosen plan, a subset of the samples and the plan's cost terms."""
-        mppi, cfg = self.mppi, self.config
-        assert mppi is not None and mppi.last is not None
-        step = mppi.last
-        xy = slice(PX, PX + 2) if cfg.profile == "paper" else slice(0, 2)
-        plan = mppi.plan_rollout(state0)[None]
-        j_obs, h = self.cost.terms(plan)
-        disc = mppi.discounts
-        cost_obs = cfg.w_obs * float(j_obs[0] @ disc)
-        cost_ent = cfg.w_ent * float(h[0] @ disc) if cfg.w_ent else 0.0
-        cost_goal = float(self.cost.terminal(plan[:, -1])[0])
-        cost_pert = float(step.weights @ step.perturbation)
-        k = min(cfg.show_rollouts, mppi.K)
-        return {
-            "plan_u": mppi.U.copy(),
-            "plan_xy": plan[0, :, xy].copy(),
-            "plan_frame": "object" if cfg.profile == "paper" else "base",
-            "rollouts_xy": step.states[:k, :, xy].copy(),
-            "rollout_costs": step.costs[:k].copy(),
-            "rollout_weights": step.weights[:k].copy(),
-            "cost_obs": cost_obs,
-            "cost_ent": cost_ent,
-            "cost_goal": cost_goal,
-            "cost_perturbation": cost_pert,
-            "cost_total": cost_obs + cost_ent + cost_goal + cost_pert,
-            "nonfinite_costs": step.nonfinite,
-            "debug_keys": DEBUG_KEYS,
-        }
 
 
 def make_icmpc(variant: str | None, overrides: Mapping[str, Mapping[str, Any]]) -> IcmpcAgent:
