@@ -76,6 +76,7 @@ ARC_SAMPLES = 12  # points checked along a swing ahead
 ARC_ROOM = 0.05  # m, room beyond personal_space a swing ahead must leave
 ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
 TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
+Wrist = tuple[float, float, float, float]  # the robot's end: x, y (m), vx, vy (m/s), map
 WRONG_WAY = 0.02  # m/s, sideways speed of the robot's end toward the other side that counts
 
 
@@ -183,14 +184,16 @@ class CommittedHuman:
             ):
                 break
             self.waypoints.pop(0)
-        ux, uy = self._direction(obs, sc, hx, hy)
+        wrist = self._wrist(obs, sc)  # this tick's robot end and obstacle, for every step below
+        p = self._active(hx, hy)
+        ux, uy = self._direction(obs, p, wrist, hx, hy)
         if ux or uy:
-            ux, uy = self._steer(obs, sc, ux, uy)
-            ux, uy, leading = self._lead_across(obs, sc, ux, uy)
-            vx, vy = self._pace(obs, sc, cfg.preferred_speed * ux, cfg.preferred_speed * uy,
-                                leading)  # fmt: skip
+            ux, uy = self._steer(obs, wrist, ux, uy)
+            ux, uy, leading = self._lead_across(p, wrist, hx, hy, ux, uy)
+            vx, vy = self._pace(obs, sc, p, wrist, cfg.preferred_speed * ux,
+                                cfg.preferred_speed * uy, leading)  # fmt: skip
         else:  # following: the robot's end's pace, the stick trailing straight
-            _, _, vx, vy = self._wrist(obs, sc)
+            _, _, vx, vy = wrist
         dt = max(0.0, obs.t - self._t)
         self._t = obs.t
         cx, cy = self._cmd
@@ -201,11 +204,12 @@ class CommittedHuman:
         self._cmd = self._keep_clear(hx, hy, cx + ex, cy + ey)
         return HumanCommand(*self._cmd)
 
-    def _direction(self, obs: Observation, sc: Scene, hx: float, hy: float) -> tuple[float, float]:
+    def _direction(
+        self, obs: Observation, p: Pass | None, wrist: Wrist, hx: float, hy: float
+    ) -> tuple[float, float]:
         """The unit direction they want to walk in: along the route; or, letting the robot
-        lead past the active obstacle, back round the wrist and then (0, 0): follow."""
-        wx, wy, wvx, wvy = self._wrist(obs, sc)
-        p = self._active(hx, hy)
+        lead past the active obstacle `p`, back round the wrist and then (0, 0): follow."""
+        wx, wy, wvx, wvy = wrist
         tx, ty = self._route(p, hx, hy)
         route = unit(tx - hx, ty - hy)
         if p is None:
@@ -247,7 +251,7 @@ class CommittedHuman:
                 return False
         return True
 
-    def _wrist(self, obs: Observation, sc: Scene) -> tuple[float, float, float, float]:
+    def _wrist(self, obs: Observation, sc: Scene) -> Wrist:
         """The robot's end of the stick: position (m) and velocity (m/s), map frame."""
         x, y, th = obs.tf_map_robot
         c, s = math.cos(th), math.sin(th)
@@ -255,7 +259,7 @@ class CommittedHuman:
         v, w = obs.v_robot
         return x + rx, y + ry, v * c - w * ry, v * s + w * rx
 
-    def _steer(self, obs: Observation, sc: Scene, ux: float, uy: float) -> tuple[float, float]:
+    def _steer(self, obs: Observation, wrist: Wrist, ux: float, uy: float) -> tuple[float, float]:
         """Bend the walking direction `(ux, uy)` to the chosen side while near an obstacle.
 
         The nearer the stick (or the person's body, `body_radius` around the hand end) comes to
@@ -265,7 +269,7 @@ class CommittedHuman:
         clear = cfg.stick_clearance
         if clear <= 0.0 or not self._passes:
             return ux, uy
-        wx, wy, _, _ = self._wrist(obs, sc)
+        wx, wy, _, _ = wrist
         hx, hy, _ = obs.tf_map_human
         for p in self._passes:
             gap = min(
@@ -279,20 +283,16 @@ class CommittedHuman:
         return unit(ux, uy)
 
     def _lead_across(
-        self, obs: Observation, sc: Scene, ux: float, uy: float
+        self, p: Pass | None, wrist: Wrist, hx: float, hy: float, ux: float, uy: float
     ) -> tuple[float, float, bool]:
         """Lead the stick over: while the robot's end is behind the active obstacle and not yet
         clear of it on their side, and the stick runs more across the obstacle-goal axis than
         along it, take no step toward the goal: walk across toward the side, pulling the
         robot's end over at up to `insist_speed`. Returns the direction and whether they are
         leading the stick over."""
-        if not self.lead_over:
+        if not self.lead_over or p is None:
             return ux, uy, False
-        hx, hy, _ = obs.tf_map_human
-        p = self._active(hx, hy)
-        if p is None:
-            return ux, uy, False
-        wx, wy, _, _ = self._wrist(obs, sc)
+        wx, wy, _, _ = wrist
         clear = (wx - p.cx) * p.nx + (wy - p.cy) * p.ny > p.extent + self.config.personal_space
         w_along = p.along(wx, wy)
         ax, ay = unit(hx - wx, hy - wy)
@@ -306,17 +306,23 @@ class CommittedHuman:
         return ux, uy, True
 
     def _pace(
-        self, obs: Observation, sc: Scene, vx: float, vy: float, leading: bool = False
+        self,
+        obs: Observation,
+        sc: Scene,
+        p: Pass | None,
+        wrist: Wrist,
+        vx: float,
+        vy: float,
+        leading: bool = False,
     ) -> tuple[float, float]:
         """What the stick lets them walk of `(vx, vy)`: along it within `lead_speed` of the
         robot's end's speed (`pull_speed` away from it while the robot heads for the other
         side of the obstacle), and at a wrist stop the robot's pace across it too."""
         cfg = self.config
-        wx, wy, wvx, wvy = self._wrist(obs, sc)
+        wx, wy, wvx, wvy = wrist
         hx, hy, _ = obs.tf_map_human
         ax, ay = unit(hx - wx, hy - wy)  # along the stick, away from the wrist
         lead = cfg.lead_speed
-        p = self._active(hx, hy)
         pull = max(lead, cfg.pull_speed) if p is not None and self._wrong_way(p, wvx, wvy) else lead
         if leading:
             pull = max(pull, cfg.insist_speed)
