@@ -149,6 +149,12 @@ def _direction(v: ArrayLike, min_speed: float) -> FloatArray:
     return out
 
 
+def _rows_alike(mu: FloatArray, a: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Nominal directions `(N, K, 2)` and observed directions `(N, 2)` broadcast to one N."""
+    n = max(len(mu), len(a))
+    return np.broadcast_to(mu, (n,) + mu.shape[1:]), np.broadcast_to(a, (n, 2))
+
+
 def action_likelihood(
     v: ArrayLike,
     p: ArrayLike,
@@ -163,10 +169,7 @@ def action_likelihood(
     Returns `(N, 2^m)`: exp(kappa a_hat . mu_W) / (2 pi I0(kappa |mu_W|)); 1/(2 pi) when the
     speed is below `min_speed`.
     """
-    mu = nominal_directions(p, w, obstacles, goal)
-    a = _direction(v, min_speed)
-    n = max(len(mu), len(a))
-    mu, a = np.broadcast_to(mu, (n,) + mu.shape[1:]), np.broadcast_to(a, (n, 2))
+    mu, a = _rows_alike(nominal_directions(p, w, obstacles, goal), _direction(v, min_speed))
     moving = np.any(a != 0.0, axis=-1)
     k_mu = kappa * np.sqrt((mu * mu).sum(axis=-1))
     dens = np.exp(kappa * np.einsum("nkd,nd->nk", mu, a))
@@ -186,10 +189,8 @@ def posterior(
     min_speed: float = MIN_SPEED,
 ) -> FloatArray:
     """Posterior over the 2^m strategies `(N, 2^m)` given both velocities (m/s, map frame)."""
-    mu = nominal_directions(p, w, obstacles, goal)  # (N, K, 2)
     s = _direction(v_human, min_speed) + _direction(v_robot, min_speed)
-    n = max(len(mu), len(s))
-    mu, s = np.broadcast_to(mu, (n,) + mu.shape[1:]), np.broadcast_to(s, (n, 2))
+    mu, s = _rows_alike(nominal_directions(p, w, obstacles, goal), s)  # (N, K, 2), (N, 2)
     ll = kappa * np.einsum("nkd,nd->nk", mu, s)
     ll -= ll.max(axis=-1, keepdims=True)
     pr = np.broadcast_to(prior(w), ll.shape)
