@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sandbox.cli.common import add_settings_arguments, positive_float, seed
@@ -107,18 +109,18 @@ def _check_names(robots: tuple[str, ...], human: str) -> None:
 
 
 def _check_trial(cfg: StudyConfig) -> None:
-    """Build one trial of each robot before the study starts, so that a bad setting (`--set
-    committed.nope=1`, a trait the population draws) is one line and exit code 2, not an error
-    recorded in every trial."""
-    from sandbox.trial import TrialSpec, build_trial
+    """Build the first planned trial of each robot before the study starts, so that a bad
+    setting (`--set committed.nope=1`, a trait the population draws) is one line and exit
+    code 2, not an error recorded in every trial."""
+    from sandbox.study.study import PlannedTrial, plan_trials, spec_for
+    from sandbox.trial import build_trial
     from scenes.loader import load_scene
 
-    scene = load_scene(cfg.scene)
-    start = cfg.starts[0] if cfg.starts else scene.start_names[0]
-    for robot in cfg.robots:
-        spec = TrialSpec(scene=cfg.scene, start=start, robot=robot, human=cfg.human,
-                         max_time=cfg.max_time, out=None, overrides=cfg.overrides)  # fmt: skip
-        build_trial(spec)
+    first: dict[str, PlannedTrial] = {}
+    for trial in plan_trials(cfg, cfg.starts or load_scene(cfg.scene).start_names):
+        first.setdefault(trial.robot, trial)
+    for trial in first.values():
+        build_trial(dataclasses.replace(spec_for(cfg, trial, Path(".")), out=None))
 
 
 def _notes(human: str) -> list[str]:
