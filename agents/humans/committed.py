@@ -58,34 +58,24 @@ import numpy as np
 
 from agents.config import apply_overrides
 from agents.geometry import stick_pose_scalar
-from agents.humans.passing import Pass, round_point, segment_distance, unit
+from agents.humans.carrying import Wrist, keep_clear, limit_accel, pace, robot_end, wrong_way
+from agents.humans.passing import Pass, obstacle_extent, round_point, segment_distance, unit
 from agents.humans.walking import CommittedConfig
 from agents.registry import UnknownNameError
 from agents.types import HumanCommand, Observation
 
 if TYPE_CHECKING:
-    from scenes.model import Obstacle, Scene
+    from scenes.model import Scene
 
 __all__ = ["SIDES", "CommittedConfig", "CommittedHuman", "make_committed"]
 
 SIDES = ("left", "right", "random")
-YAW_STOP = 0.02  # rad: the wrist counts as at its stop this close to a yaw limit
 ABREAST = math.cos(math.radians(45.0))  # |cos| of stick to axis below which they are abreast
 ROBOT_PACE = 0.25  # m/s, the robot's speed a person expects while judging a swing ahead
 ARC_SAMPLES = 12  # points checked along a swing ahead
 ARC_ROOM = 0.05  # m, room beyond personal_space a swing ahead must leave
 ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
 TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
-Wrist = tuple[float, float, float, float]  # the robot's end: x, y (m), vx, vy (m/s), map
-WRONG_WAY = 0.02  # m/s, sideways speed of the robot's end toward the other side that counts
-
-
-def _extent(ob: Obstacle) -> float:
-    """Radius of the circle around an obstacle's reference point that holds it, m."""
-    if ob.kind == "circle":
-        return ob.radius
-    ox, oy = ob.centre
-    return max(math.hypot(vx - ox, vy - oy) for vx, vy in ob.outline())
 
 
 class CommittedHuman:
@@ -128,7 +118,7 @@ class CommittedHuman:
         for ob in scene.obstacles:
             ox, oy = ob.centre
             dx, dy = unit(gx - ox, gy - oy)
-            extent = _extent(ob)
+            extent = obstacle_extent(ob)
             p = Pass(ox, oy, extent, extent + self.config.clearance, dx, dy, -s * dy, s * dx, s,
                      ob.outline())  # fmt: skip
             passes.append((math.hypot(gx - ox, gy - oy), p))
@@ -184,24 +174,21 @@ class CommittedHuman:
             ):
                 break
             self.waypoints.pop(0)
-        wrist = self._wrist(obs, sc)  # this tick's robot end and obstacle, for every step below
+        wrist = robot_end(obs, sc.wrist_xy)  # this tick's robot end, for every step below
         p = self._active(hx, hy)
         ux, uy = self._direction(obs, p, wrist, hx, hy)
         if ux or uy:
             ux, uy = self._steer(obs, wrist, ux, uy)
             ux, uy, leading = self._lead_across(p, wrist, hx, hy, ux, uy)
-            vx, vy = self._pace(obs, sc, p, wrist, cfg.preferred_speed * ux,
-                                cfg.preferred_speed * uy, leading)  # fmt: skip
+            pull = self._pull(p, wrist, leading)
+            vx, vy = pace(cfg, obs, sc, wrist, cfg.preferred_speed * ux,
+                          cfg.preferred_speed * uy, pull)  # fmt: skip
         else:  # following: the robot's end's pace, the stick trailing straight
             _, _, vx, vy = wrist
         dt = max(0.0, obs.t - self._t)
         self._t = obs.t
-        cx, cy = self._cmd
-        ex, ey = vx - cx, vy - cy
-        step, n = cfg.max_accel * dt, math.hypot(ex, ey)
-        if n > step:
-            ex, ey = ex * step / n, ey * step / n
-        self._cmd = self._keep_clear(hx, hy, cx + ex, cy + ey)
+        cmd = limit_accel(self._cmd, (vx, vy), cfg.max_accel, dt)
+        self._cmd = keep_clear(cfg, self._passes, self._scene, hx, hy, *cmd)
         return HumanCommand(*self._cmd)
 
     def _direction(
@@ -215,7 +202,7 @@ class CommittedHuman:
         if p is None:
             return route
         key = self._passes.index(p)
-        if self._wrong_way(p, wvx, wvy) or (wx - p.cx) * p.nx + (wy - p.cy) * p.ny <= 0.0:
+        if wrong_way(p, wvx, wvy) or (wx - p.cx) * p.nx + (wy - p.cy) * p.ny <= 0.0:
             self._trail.discard(key)  # the robot is not on their side: no following it
             return route
         ax, ay = unit(hx - wx, hy - wy)
@@ -250,14 +237,6 @@ class CommittedHuman:
             if p.gap(px, py) - cfg.body_radius < cfg.personal_space + ARC_ROOM:
                 return False
         return True
-
-    def _wrist(self, obs: Observation, sc: Scene) -> Wrist:
-        """The robot's end of the stick: position (m) and velocity (m/s), map frame."""
-        x, y, th = obs.tf_map_robot
-        c, s = math.cos(th), math.sin(th)
-        rx, ry = c * sc.wrist_xy[0] - s * sc.wrist_xy[1], s * sc.wrist_xy[0] + c * sc.wrist_xy[1]
-        v, w = obs.v_robot
-        return x + rx, y + ry, v * c - w * ry, v * s + w * rx
 
     def _steer(self, obs: Observation, wrist: Wrist, ux: float, uy: float) -> tuple[float, float]:
         """Bend the walking direction `(ux, uy)` to the chosen side while near an obstacle.
@@ -305,69 +284,14 @@ class CommittedHuman:
         ux, uy = unit(ux + p.nx, uy + p.ny)
         return ux, uy, True
 
-    def _pace(
-        self,
-        obs: Observation,
-        sc: Scene,
-        p: Pass | None,
-        wrist: Wrist,
-        vx: float,
-        vy: float,
-        leading: bool = False,
-    ) -> tuple[float, float]:
-        """What the stick lets them walk of `(vx, vy)`: along it within `lead_speed` of the
-        robot's end's speed (`pull_speed` away from it while the robot heads for the other
-        side of the obstacle), and at a wrist stop the robot's pace across it too."""
+    def _pull(self, p: Pass | None, wrist: Wrist, leading: bool) -> float:
+        """How much faster than the robot's end (m/s) they walk away from it along the stick:
+        `pull_speed` while the robot carries the stick toward the other side of `p`,
+        `insist_speed` while they lead it over, otherwise `lead_speed`."""
         cfg = self.config
-        wx, wy, wvx, wvy = wrist
-        hx, hy, _ = obs.tf_map_human
-        ax, ay = unit(hx - wx, hy - wy)  # along the stick, away from the wrist
         lead = cfg.lead_speed
-        pull = max(lead, cfg.pull_speed) if p is not None and self._wrong_way(p, wvx, wvy) else lead
-        if leading:
-            pull = max(pull, cfg.insist_speed)
-        along = (vx - wvx) * ax + (vy - wvy) * ay
-        excess = along - pull if along > pull else along + lead if along < -lead else 0.0
-        vx, vy = vx - excess * ax, vy - excess * ay
-        lo, hi = sc.wrist_yaw_limits
-        yaw = obs.wrist_yaw
-        if yaw > hi - YAW_STOP or yaw < lo + YAW_STOP:  # the stick is rigid with the base
-            tx, ty = -ay, ax  # a swing this way turns the stick CCW (yaw up)
-            length = math.hypot(hx - wx, hy - wy)
-            swing = (vx - wvx) * tx + (vy - wvy) * ty - obs.v_robot[1] * length
-            if yaw > hi - YAW_STOP and swing > lead:
-                vx, vy = vx - (swing - lead) * tx, vy - (swing - lead) * ty
-            elif yaw < lo + YAW_STOP and swing < -lead:
-                vx, vy = vx - (swing + lead) * tx, vy - (swing + lead) * ty
-        return vx, vy
-
-    def _keep_clear(self, hx: float, hy: float, vx: float, vy: float) -> tuple[float, float]:
-        """Drop the part of the velocity that walks into an obstacle within `personal_space`
-        of its outline, or further out within `margin` of the workspace edge.
-
-        This comes last: rather than be walked into an obstacle by the stick, the person
-        holds their ground and pushes back on it.
-        """
-        cfg = self.config
-        for p in self._passes:
-            dx, dy = p.cx - hx, p.cy - hy
-            dist = math.hypot(dx, dy)
-            if p.gap(hx, hy) - cfg.body_radius < cfg.personal_space and dist > 1e-9:
-                approach = (vx * dx + vy * dy) / dist
-                if approach > 0.0:
-                    vx, vy = vx - approach * dx / dist, vy - approach * dy / dist
-        if self._scene is not None:
-            ws, m = self._scene.workspace, cfg.margin
-            if (hx < ws.x_min + m and vx < 0.0) or (hx > ws.x_max - m and vx > 0.0):
-                vx = 0.0
-            if (hy < ws.y_min + m and vy < 0.0) or (hy > ws.y_max - m and vy > 0.0):
-                vy = 0.0
-        return vx, vy
-
-    @staticmethod
-    def _wrong_way(p: Pass, wvx: float, wvy: float) -> bool:
-        """True while the robot's end moves sideways toward the other side of `p`."""
-        return wvx * p.nx + wvy * p.ny < -WRONG_WAY
+        pull = max(lead, cfg.pull_speed) if p is not None and wrong_way(p, *wrist[2:]) else lead
+        return max(pull, cfg.insist_speed) if leading else pull
 
 
 def make_committed(

@@ -10,8 +10,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-__all__ = ["Pass", "round_point", "segment_distance", "unit"]
+if TYPE_CHECKING:
+    from scenes.model import Obstacle
+
+__all__ = ["Pass", "obstacle_extent", "round_point", "segment_distance", "unit"]
+
+
+def obstacle_extent(ob: Obstacle) -> float:
+    """Radius (m) of the circle about an obstacle's centre that holds it: a circle's radius,
+    or the distance to the farthest vertex of its outline."""
+    if ob.kind == "circle":
+        return ob.radius
+    ox, oy = ob.centre
+    return max(math.hypot(vx - ox, vy - oy) for vx, vy in ob.outline())
 
 
 def segment_distance(ax: float, ay: float, bx: float, by: float, px: float, py: float) -> float:

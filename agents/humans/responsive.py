@@ -39,7 +39,9 @@ import numpy as np
 
 from agents.config import apply_overrides
 from agents.geometry import stick_pose_scalar
+from agents.humans.carrying import limit_accel, robot_end
 from agents.humans.committed import CommittedConfig, CommittedHuman
+from agents.humans.passing import obstacle_extent
 from agents.types import HumanCommand, Observation
 
 if TYPE_CHECKING:
@@ -54,13 +56,6 @@ LANE_MARGIN = 0.05  # m, extra room the person keeps from an obstacle ahead
 GUARD_TIME = 0.5  # s, the person slows so as to stop LANE_MARGIN short within about this
 CROSS_DISTANCE = 1.5  # m, closer than this a person still to cross to their side hangs back
 ROBOT_MOVING = 0.05  # m/s, base speed above which the person counts the robot as moving
-
-
-def _extent(ob: Obstacle) -> float:
-    """Radius (m) of the obstacle seen from its centre: circle radius or farthest vertex."""
-    if ob.kind == "circle":
-        return ob.radius
-    return max(math.hypot(x - ob.centre[0], y - ob.centre[1]) for x, y in ob.outline())
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,7 +139,7 @@ class SideWalker:
         sx, sy, _ = stick_pose_scalar(st.tf_map_robot, scene.wrist_xy, st.wrist_yaw,
                                       scene.stick_length)  # fmt: skip
         self.axis = first_obstacle_axis(scene, sx, sy)
-        self._extents = [(ob, _extent(ob)) for ob in scene.obstacles]
+        self._extents = [(ob, obstacle_extent(ob)) for ob in scene.obstacles]
         self.cmd, self._t = (0.0, 0.0), 0.0
 
     def guard(
@@ -205,12 +200,8 @@ class SideWalker:
         """Speed (m/s) of the robot's end of the stick along the unit direction (ax, ay)."""
         sc = self.scene
         assert sc is not None
-        x, y, th = obs.tf_map_robot
-        c, s = math.cos(th), math.sin(th)
-        rx = c * sc.wrist_xy[0] - s * sc.wrist_xy[1]
-        ry = s * sc.wrist_xy[0] + c * sc.wrist_xy[1]
-        v, w = obs.v_robot
-        return (v * c - w * ry) * ax + (v * s + w * rx) * ay
+        _, _, vx, vy = robot_end(obs, sc.wrist_xy)
+        return vx * ax + vy * ay
 
     def command(
         self, obs: Observation, side: str | None, undecided_speed: float = math.inf
@@ -232,12 +223,7 @@ class SideWalker:
         tx, ty = self.guard(obs, tx, ty, side)
         dt = max(0.0, obs.t - self._t)
         self._t = obs.t
-        cx, cy = self.cmd
-        ex, ey = tx - cx, ty - cy
-        step, n = self.walk.max_accel * dt, math.hypot(ex, ey)
-        if n > step:
-            ex, ey = ex * step / n, ey * step / n
-        self.cmd = (cx + ex, cy + ey)
+        self.cmd = limit_accel(self.cmd, (tx, ty), self.walk.max_accel, dt)
         return self.cmd
 
 
