@@ -128,6 +128,7 @@ class EpisodeRunner:
         self._i = 0
         self._obs: Observation | None = None
         self._info: dict[str, Any] = {}
+        self._start_events: list[Event] = []
         self._decision = Decision(STOP, {})
         self._wall0 = 0.0
         self.plan_ms: list[float] = []
@@ -145,6 +146,9 @@ class EpisodeRunner:
         if self.safety is not None:
             self.safety.reset(self.scene, self.driver.tick_hz)
         self._i, self.outcome, self.last_tick = 0, None, None
+        # what the driver noticed while starting (e.g. the robot away from the start) is
+        # recorded with the first tick
+        self._start_events = list(self._info.get("events", ()))
         self._decision = Decision(STOP, {})
         self.plan_ms = []
         self._wall0 = time.perf_counter()
@@ -174,7 +178,7 @@ class EpisodeRunner:
         if self.outcome is not None and self.last_tick is not None:
             return self.last_tick
         obs, i = self._obs, self._i
-        events: list[Event] = []
+        events: list[Event] = self._start_events if i == 0 else []
         decided = i % self.control_every == 0
         n_plans = len(self.plan_ms)
         if decided:
