@@ -29,6 +29,14 @@ def wrap_scalar(a: float) -> float:
     return (a + math.pi) % TWO_PI - math.pi
 
 
+def segment_distance(ax: float, ay: float, bx: float, by: float, px: float, py: float) -> float:
+    """Distance (m) from the point p to the segment a-b, plain floats (one call per tick)."""
+    dx, dy = bx - ax, by - ay
+    den = dx * dx + dy * dy
+    t = min(max(((px - ax) * dx + (py - ay) * dy) / den, 0.0), 1.0) if den > 0.0 else 0.0
+    return math.hypot(ax + t * dx - px, ay + t * dy - py)
+
+
 def rotate(v: ArrayLike, angle: ArrayLike) -> FloatArray:
     """Rotate planar vectors `(..., 2)` counter-clockwise by `angle` (rad, broadcastable)."""
     v = np.asarray(v, dtype=float)

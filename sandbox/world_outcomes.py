@@ -23,25 +23,12 @@ from __future__ import annotations
 
 import math
 
+from agents.geometry import segment_distance, wrap_scalar
 from agents.types import Event, Outcome
 from sandbox.world_config import WorldConfig
 from scenes.model import Scene
 
 __all__ = ["WorldOutcomes"]
-
-
-def _segment_point_distance(
-    ax: float, ay: float, bx: float, by: float, px: float, py: float
-) -> float:
-    dx, dy = bx - ax, by - ay
-    den = dx * dx + dy * dy
-    t = ((px - ax) * dx + (py - ay) * dy) / den if den > 0.0 else 0.0
-    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-    return math.hypot(ax + t * dx - px, ay + t * dy - py)
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class WorldOutcomes:
@@ -118,7 +105,7 @@ class WorldOutcomes:
                     self.t,
                 )
         (ax, ay), (bx, by), (gx, gy) = self.wrist_end, self.hand_end, sc.goal
-        d = _segment_point_distance(ax, ay, bx, by, gx, gy)
+        d = segment_distance(ax, ay, bx, by, gx, gy)
         if d <= sc.goal_radius:
             return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
         return None
@@ -141,9 +128,9 @@ class WorldOutcomes:
         vx, vy = self.robot_v
         th = self.robot_th
         return {
-            "stick": (self.stick_xy[0], self.stick_xy[1], _wrap(self.stick_th)),
+            "stick": (self.stick_xy[0], self.stick_xy[1], wrap_scalar(self.stick_th)),
             "stick_ends": self.wrist_end + self.hand_end,
-            "robot": (x, y, _wrap(th)),
+            "robot": (x, y, wrap_scalar(th)),
             "robot_twist": (vx * math.cos(th) + vy * math.sin(th), self.robot_omega),
             "human": (self.person_xy[0], self.person_xy[1], self.heading),
             "human_v": self.person_v,

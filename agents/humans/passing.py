@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from agents.geometry import segment_distance
+
 if TYPE_CHECKING:
     from scenes.model import Obstacle
 
@@ -25,14 +27,6 @@ def obstacle_extent(ob: Obstacle) -> float:
         return ob.radius
     ox, oy = ob.centre
     return max(math.hypot(vx - ox, vy - oy) for vx, vy in ob.outline())
-
-
-def segment_distance(ax: float, ay: float, bx: float, by: float, px: float, py: float) -> float:
-    """Distance (m) from the point p to the segment a-b."""
-    dx, dy = bx - ax, by - ay
-    den = dx * dx + dy * dy
-    t = min(max(((px - ax) * dx + (py - ay) * dy) / den, 0.0), 1.0) if den > 0.0 else 0.0
-    return math.hypot(ax + t * dx - px, ay + t * dy - py)
 
 
 def unit(x: float, y: float) -> tuple[float, float]:

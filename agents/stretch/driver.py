@@ -10,8 +10,10 @@ clock — the one place in the project that waits on real time:
 `reset` starts the robot (failing with a clear message when `startup()` returns False, a device
 is not valid or the robot is not homed: stretch_body reports those by return values, not by
 raising; the checks and the waits below live in `agents.stretch.startup`), disables the wrist
-yaw torque so the stick swings freely, moves the lift and the arm once to the scene's carrying
-height and extension (then they hold), and waits for motion capture. The wrist torque is
+yaw torque so the stick swings freely, refuses a scene whose `robot.wrist_yaw_limits` differ
+from the robot's calibrated yaw stops by more than `wrist_stops_tolerance`, moves the lift and
+the arm once to the scene's carrying height and extension (then they hold), and waits for
+motion capture. The wrist torque is
 disabled again after every runstop release, for `torque_settle` seconds, because stretch_body's
 runstop sentry re-enables it. `close()` stops the base and calls `robot.stop()`; the runner
 calls it on every ending, including exceptions and Ctrl-C (stretch_body's own SIGINT handler is
@@ -36,16 +38,18 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from agents.geometry import compose, inverse, stick_pose_scalar
+from agents.geometry import compose, inverse, segment_distance, stick_pose_scalar
 from agents.stretch.clock import Clock, MonotonicClock
 from agents.stretch.mocap import MocapConfig, MocapError, PoseSource
 from agents.stretch.startup import (
     StretchError,
+    check_wrist_stops,
     load_stretch_robot,
     move_arm,
     preflight,
     start_robot,
     wait_for_bodies,
+    wrist_yaw_stops,
 )
 from agents.types import Event, HumanCommand, Observation, Outcome, RobotCommand
 
@@ -68,6 +72,8 @@ class StretchConfig:
         position_tolerance: lift/arm position accepted as reached, m.
         wrist_yaw_sign, wrist_yaw_offset: obs.wrist_yaw = sign * joint + offset (rad).
         torque_settle: after a runstop release the wrist torque is re-disabled for this long, s.
+        wrist_stops_tolerance: most the robot's wrist yaw stops may differ from the scene's
+            `robot.wrist_yaw_limits` before `reset` refuses the scene, rad.
         tf_base_marker: the robot's rigid body in the base frame, (m, m, rad).
         end_on_goal: end the trial when fresh motion capture puts the stick at the goal or out
             of the workspace.
@@ -80,6 +86,7 @@ class StretchConfig:
     wrist_yaw_sign: float = 1.0
     wrist_yaw_offset: float = 0.0  # rad
     torque_settle: float = 1.0  # s
+    wrist_stops_tolerance: float = 0.035  # rad, 2 deg
     tf_base_marker: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, m, rad
     end_on_goal: bool = True
 
@@ -88,21 +95,12 @@ class StretchConfig:
             raise ValueError(f"tick_hz: expected a positive rate in Hz, got {self.tick_hz}")
         if self.wrist_yaw_sign not in (1.0, -1.0):
             raise ValueError(f"wrist_yaw_sign: expected 1 or -1, got {self.wrist_yaw_sign}")
-        for name in ("move_timeout", "position_tolerance", "torque_settle"):
+        positive = ("move_timeout", "position_tolerance", "torque_settle", "wrist_stops_tolerance")
+        for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: expected a positive number, got {getattr(self, name)}")
         if self.base_accel < 0:
             raise ValueError(f"base_accel: expected >= 0 m/s^2, got {self.base_accel}")
-
-
-def _segment_distance(
-    p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]
-) -> float:
-    ax, ay, bx, by = a[0], a[1], b[0], b[1]
-    dx, dy = bx - ax, by - ay
-    t = ((p[0] - ax) * dx + (p[1] - ay) * dy) / max(dx * dx + dy * dy, 1e-12)
-    t = min(max(t, 0.0), 1.0)
-    return math.hypot(p[0] - ax - t * dx, p[1] - ay - t * dy)
 
 
 class StretchDriver:
@@ -152,9 +150,11 @@ class StretchDriver:
         try:
             if self.robot is None:
                 self._start_robot()
+            cfg = self.config
+            stops = wrist_yaw_stops(self.wrist, cfg.wrist_yaw_sign, cfg.wrist_yaw_offset)
+            note = check_wrist_stops(stops, scene, cfg.wrist_stops_tolerance)
             self.wrist.disable_torque()
             if not self.dry_run:
-                cfg = self.config
                 move_arm(
                     self.robot,
                     self.clock,
@@ -173,6 +173,9 @@ class StretchDriver:
         self._runstop = bool(self.robot.pimu.status["runstop_event"])
         obs = self._observe()
         events = self._start_events(scene, start, obs)
+        if note is not None:
+            log.warning(note)
+            events.append(Event(0.0, "wrist_stops_unknown", note))
         return obs, self._info(obs, events, None)
 
     def step(self, cmd: RobotCommand) -> tuple[Observation, dict[str, Any]]:
@@ -291,7 +294,7 @@ class StretchDriver:
         half = 0.5 * scene.stick_length
         a = (ox - half * math.sin(oth), oy + half * math.cos(oth))
         b = (ox + half * math.sin(oth), oy - half * math.cos(oth))
-        if _segment_distance(scene.goal, a, b) <= scene.goal_radius:
+        if segment_distance(a[0], a[1], b[0], b[1], *scene.goal) <= scene.goal_radius:
             return Outcome("goal", "the stick reached the goal (motion capture)", obs.t)
         if not (scene.workspace.contains(*a) and scene.workspace.contains(*b)):
             return Outcome("out_of_bounds", "the stick left the workspace (motion capture)", obs.t)

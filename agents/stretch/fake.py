@@ -82,6 +82,8 @@ class FakeLab:
         self.odom = np.zeros(3)  # the base's odometry pose (from where it started)
         self.wrist = self.robot.end_of_arm.motors["wrist_yaw"]
         self.wrist.status["pos"] = s.wrist_yaw
+        self.wrist.soft_motion_limits["hard"] = list(scene.wrist_yaw_limits)
+        self.wrist.soft_motion_limits["current"] = list(scene.wrist_yaw_limits)
         self.hand = self._hand(s.wrist_yaw)
         self.v_hand = np.zeros(2)
         self.heading = s.human_heading if s.human_heading is not None else -math.pi / 2

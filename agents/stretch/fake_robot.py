@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from scenes.model import STRETCH_WRIST_YAW_LIMITS
+
 WHEEL_SEPARATION = 0.3153  # m
 WHEEL_SPEED_MAX = 0.3  # m/s, stretch_body base motion.max.vel_m
 WHEEL_ACCEL = 0.12  # m/s^2, base motion.default.accel_m
@@ -90,11 +92,17 @@ class FakeJoint:
 
 
 class FakeWristYaw:
-    """`stretch_body.dynamixel_hello_XL430.DynamixelHelloXL430` as the wrist yaw joint."""
+    """`stretch_body.dynamixel_hello_XL430.DynamixelHelloXL430` as the wrist yaw joint, with
+    stretch_body's calibrated limits in `soft_motion_limits` (rad; the scene's default stops
+    until `FakeLab` sets its scene's)."""
 
     def __init__(self, pos: float) -> None:
         self.hw_valid = False
         self.status: dict[str, Any] = {"pos": pos, "vel": 0.0}
+        lo, hi = STRETCH_WRIST_YAW_LIMITS
+        self.soft_motion_limits: dict[str, list[float | None]] = {
+            "collision": [None, None], "user": [None, None], "hard": [lo, hi], "current": [lo, hi]
+        }  # fmt: skip
         self.torque_enabled = True
         self.was_runstopped = False
         self.torque_log: list[tuple[float, bool]] = []

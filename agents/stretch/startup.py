@@ -5,7 +5,8 @@ returns False, a device's `hw_valid` is False, `is_homed()` is False. These func
 into a `StretchError` that says what to run or check; `StretchDriver.reset` calls them in order:
 
     load_stretch_robot()  →  start_robot(robot)  →  preflight(robot, started)  →
-    move_arm(robot, clock, lift, arm)  →  wait_for_bodies(mocap, config, clock)
+    check_wrist_stops(...)  →  move_arm(robot, clock, lift, arm)  →
+    wait_for_bodies(mocap, config, clock)
 
 `load_stretch_robot` is the one place that imports `stretch_body` (the `[robot]` extra), so the
 rest of the project imports without it. `start_robot` puts back the SIGINT handler that
@@ -14,12 +15,16 @@ stretch_body replaces, so Ctrl-C stays a KeyboardInterrupt. Waits use the driver
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from agents.stretch.clock import Clock
 from agents.stretch.mocap import MocapConfig, MocapError, PoseSource
+
+if TYPE_CHECKING:
+    from scenes.model import Scene
 
 
 class StretchError(RuntimeError):
@@ -83,6 +88,45 @@ def preflight(robot: Any, started: bool) -> Any:
     if not robot.is_homed():
         raise StretchError("the robot is not homed; run stretch_robot_home.py first")
     return wrist
+
+
+def wrist_yaw_stops(wrist: Any, sign: float, offset: float) -> tuple[float, float] | None:
+    """The wrist's yaw stops (rad) as the Observation reports the yaw (`sign * joint + offset`),
+    from stretch_body's calibrated hard limits (`soft_motion_limits["hard"]`, computed from
+    the joint's `range_t` and `zero_t`); None when this stretch_body does not report them."""
+    try:
+        lo, hi = (float(a) for a in wrist.soft_motion_limits["hard"])
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return None
+    a, b = sign * lo + offset, sign * hi + offset
+    return min(a, b), max(a, b)
+
+
+def check_wrist_stops(
+    stops: tuple[float, float] | None, scene: Scene, tolerance: float
+) -> str | None:
+    """Compare the robot's wrist yaw stops with the scene's `robot.wrist_yaw_limits`.
+
+    The simulated people, the scene checks and the recorded scene assume the scene's stops,
+    so a robot whose stops differ by more than `tolerance` rad is refused with the values to
+    set. Returns a note for the recording when the stops are unknown, else None.
+    """
+    if stops is None:
+        return "stretch_body reports no wrist yaw hard limits; robot.wrist_yaw_limits not checked"
+    lo, hi = stops
+    want_lo, want_hi = scene.wrist_yaw_limits
+    if max(abs(lo - want_lo), abs(hi - want_hi)) <= tolerance:
+        return None
+    deg = f"{math.degrees(lo):.1f} to {math.degrees(hi):.1f} deg"
+    raise StretchError(
+        f"{scene.source or scene.name}: robot.wrist_yaw_limits: expected this robot's wrist "
+        f"yaw stops, [{lo:.6f}, {hi:.6f}] rad ({deg}, from stretch_body's calibrated limits "
+        f"through stretch.wrist_yaw_sign and stretch.wrist_yaw_offset), got "
+        f"[{want_lo:.6f}, {want_hi:.6f}] rad; set robot.wrist_yaw_limits = [{lo:.6f}, "
+        f"{hi:.6f}] in the scene (or stretch.wrist_stops_tolerance to accept the difference)"
+    )
 
 
 def move_arm(

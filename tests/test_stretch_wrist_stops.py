@@ -1,0 +1,72 @@
+"""The robot's wrist yaw stops against the scene's `robot.wrist_yaw_limits`: a robot calibrated
+differently is refused before anything moves, with the values to set; an old stretch_body that
+does not report its limits runs with a recorded note."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from agents.registry import AGENTS
+from agents.stretch.driver import StretchConfig, StretchError
+from agents.stretch.session import RobotSpec, build_robot_session
+from agents.stretch.startup import wrist_yaw_stops
+
+ROBOT = "icmpc" if "icmpc" in AGENTS else "straight"
+ZERO_T_7175 = [-1.383779, 4.585963]  # rad, stretch_body's RE2 template with zero_t = 7175
+
+
+def session(**kw):
+    return build_robot_session(RobotSpec(driver="fake", robot=ROBOT, out=None, **kw))
+
+
+def test_a_robot_with_other_wrist_stops_is_refused_before_it_moves_with_the_values_to_set():
+    s = session(max_time=2.0)
+    wrist = s.lab.robot.end_of_arm.get_joint("wrist_yaw")
+    wrist.soft_motion_limits["hard"] = list(ZERO_T_7175)
+    with pytest.raises(StretchError) as err:
+        s.runner.run()
+    message = str(err.value)
+    assert "lab.toml: robot.wrist_yaw_limits: expected this robot's wrist yaw stops" in message
+    assert "set robot.wrist_yaw_limits = [-1.383779, 4.585963]" in message
+    assert "-79.3 to 262.8 deg" in message
+    robot = s.lab.robot
+    assert robot.stopped  # released
+    assert all(left == right == 0.0 for _, left, right in robot.pushed)  # never driven
+    assert abs(robot.lift.status["pos"] - 0.3) < 1e-9  # the lift never moved
+
+
+def test_a_small_calibration_difference_is_accepted_and_the_tolerance_is_a_setting():
+    s = session(max_time=1.0)
+    wrist = s.lab.robot.end_of_arm.get_joint("wrist_yaw")
+    lo, hi = s.runner.scene.wrist_yaw_limits
+    wrist.soft_motion_limits["hard"] = [lo + 0.01, hi + 0.01]
+    assert s.runner.run().outcome.kind == "timeout"
+    wide = session(max_time=1.0, overrides={"stretch": {"wrist_stops_tolerance": 0.2}})
+    wide.lab.robot.end_of_arm.get_joint("wrist_yaw").soft_motion_limits["hard"] = ZERO_T_7175
+    assert wide.runner.run().outcome.kind == "timeout"
+    with pytest.raises(ValueError, match="wrist_stops_tolerance: expected a positive number"):
+        StretchConfig(wrist_stops_tolerance=0.0)
+
+
+def test_a_stretch_body_without_limits_runs_and_the_recording_says_they_were_not_checked():
+    s = session(max_time=1.0)
+    del s.lab.robot.end_of_arm.get_joint("wrist_yaw").soft_motion_limits
+    ticks = []
+    s.runner.run(on_tick=ticks.append)
+    assert "wrist_stops_unknown" in [e.kind for e in ticks[0].events]
+
+
+class _Joint:
+    def __init__(self, hard):
+        self.soft_motion_limits = {"hard": hard}
+
+
+def test_the_stops_are_read_through_the_yaw_sign_and_offset():
+    assert wrist_yaw_stops(_Joint([-1.0, 4.0]), 1.0, 0.0) == (-1.0, 4.0)
+    lo, hi = wrist_yaw_stops(_Joint([-4.0, 1.0]), -1.0, 0.5)
+    assert math.isclose(lo, -0.5) and math.isclose(hi, 4.5)
+    assert wrist_yaw_stops(_Joint([None, None]), 1.0, 0.0) is None
+    assert wrist_yaw_stops(_Joint([float("nan"), 1.0]), 1.0, 0.0) is None
+    assert wrist_yaw_stops(object(), 1.0, 0.0) is None
