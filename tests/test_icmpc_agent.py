@@ -307,11 +307,13 @@ def test_commands_always_within_bounds(
 # -- the lab, with the simulated world ------------------------------------------------------------
 TRIALS = [(s, side) for s in ("side", "behind", "front") for side in ("left", "right")]
 KNOWN = {  # the released controller with this person on the real Stretch; see the report
-    ("behind", "right"): "directly behind the robot the stick sits 0.10 rad from the wrist's "
-    "256.5 deg stop: a step to the person's right, or a right turn of the base, locks it; the "
-    "stick is then rigid with the base, so the robot's right turn swings the person's end "
-    "toward +x and their velocity, which the released inference reads, says LEFT; the team "
-    "passes on the LEFT (with the stops removed the same person and robot pass RIGHT)",
+    ("behind", "right"): "in single file the stick trails straight back from the wrist, "
+    "inside the 18 deg the wrist cannot reach (stretch_body: 342 deg between the stops, at any "
+    "calibration), so behind the robot it sits at the 256.5 deg stop, rigid with the base: the "
+    "robot's right turn swings the person's end toward +x and their velocity, which the "
+    "released inference reads, says LEFT; the team passes on the LEFT. A person who pulls to "
+    "their right instead turns the robot to its left (a jackknife). With no stops the same "
+    "people pass RIGHT, with the wrist at up to 331 deg",
 }
 DECIDED_BITS = 0.1  # entropy after the stick has passed the obstacle, bits
 
