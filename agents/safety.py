@@ -26,7 +26,10 @@ workspace edge than its margin (`geofence_margin` for the stick, `base_margin` f
 or past the edge, only commands that do not carry it further out pass: the points are
 predicted `GEOFENCE_LOOKAHEAD` s ahead under the command, with the wrist held. The robot stops
 moving outward, but it can still turn and drive back in; a robot that never reverses would
-otherwise be frozen at the edge for good.
+otherwise be frozen at the edge for good. A command refused only by the geofence keeps its
+turn: if turning in place at its omega carries nothing further out, the robot turns in place
+(event `geofence_turn` when that starts), so a planner that keeps asking to drive on at the
+edge still comes round; otherwise it stops.
 
 After a stop the limiter restarts from zero, so the robot resumes under the acceleration limit.
 """
@@ -140,6 +143,7 @@ class SafetyLayer:
         self._prev = STOP
         self._decision_faults: dict[str, str] = {}
         self._operator: str | None = None
+        self._turning = False
 
     # -- operator ----------------------------------------------------------------------------
     def request_stop(self, cause: str = "operator stop key") -> None:
@@ -160,9 +164,9 @@ class SafetyLayer:
         """Start a trial in `scene` with commands held for 1/tick_hz s each."""
         self._scene, self._dt = scene, 1.0 / tick_hz
         self._prev = STOP
-        self.active, self._decision_faults = {}, {}
+        self.active, self._decision_faults, self._turning = {}, {}, False
         self.stats = dict.fromkeys(
-            ("ticks", "clamped", "wheel_scaled", "accel_limited", "stopped"), 0
+            ("ticks", "clamped", "wheel_scaled", "accel_limited", "stopped", "fence_turns"), 0
         )
 
     def filter(
@@ -180,6 +184,13 @@ class SafetyLayer:
         events: list[Event] = []
         self.stats["ticks"] = self.stats.get("ticks", 0) + 1
         reasons = self._reasons(obs, cmd, info, events)
+        turn = self._fence_turn(obs, cmd) if list(reasons) == ["geofence"] else None
+        if turn is not None:
+            if not self._turning:
+                events.append(Event(obs.t, "geofence_turn", f"{reasons['geofence']}: turning "
+                                    f"in place at {cmd.omega:+.2f} rad/s"))  # fmt: skip
+            reasons = {}
+        self._turning = turn is not None
         started = [r for r in reasons if r not in self.active]
         for r in started:
             events.append(Event(obs.t, "safety_stop", f"{r}: {reasons[r]}"))
@@ -190,9 +201,20 @@ class SafetyLayer:
             self.stats["stopped"] += 1
             self._prev = STOP
             return STOP, events
-        out = self._bound(cmd)
+        if turn is not None:  # no forward speed at all: a ramp down would carry it out
+            self.stats["fence_turns"] += 1
+            out = RobotCommand(0.0, self._bound(turn).omega)
+        else:
+            out = self._bound(cmd)
         self._prev = out
         return out, events
+
+    def _fence_turn(self, obs: Observation, cmd: RobotCommand) -> RobotCommand | None:
+        """The turn in place at `cmd`'s omega when it carries nothing further out, else None."""
+        if not (math.isfinite(cmd.omega) and abs(cmd.omega) > 1e-3):
+            return None
+        turn = RobotCommand(0.0, cmd.omega)
+        return turn if self._geofence(obs, turn) is None else None
 
     # -- internals ---------------------------------------------------------------------------
     def _reasons(

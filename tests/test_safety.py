@@ -116,6 +116,28 @@ def test_geofence_refuses_outward_motion_near_and_past_the_edge_but_lets_the_rob
     assert out != STOP
 
 
+def test_at_the_edge_a_refused_drive_keeps_its_turn_when_turning_in_place_carries_nothing_out():
+    s = layer()
+    edge = (1.93, 0.0, -math.pi / 3)  # the base 1 cm past x_max, heading out; the stick inside
+    out, events = s.filter(obs_at(robot=edge), RobotCommand(0.2, -0.5), loop())
+    assert out.v == 0.0 and -0.5 <= out.omega < 0.0  # turning in place, under the turn-rate limit
+    assert [e.kind for e in events] == ["geofence_turn"] and "base" in events[0].cause
+    assert not s.active and s.stats["fence_turns"] == 1 and s.stats["stopped"] == 0
+    out, events = s.filter(obs_at(1 / 15, robot=edge), RobotCommand(0.2, -0.5), loop())
+    assert out.v == 0.0 and out.omega < 0.0 and events == []  # one event, when it starts
+    # driving straight on has no turn to keep: a stop
+    out, events = s.filter(obs_at(2 / 15, robot=edge), RobotCommand(0.2, 0.0), loop())
+    assert out == STOP and events[0].cause.startswith("geofence: base")
+    # the stick's hand end past y_max: a turn that swings it further out is no way out either
+    s.reset(LAB, 15.0)
+    out, _ = s.filter(obs_at(robot=(0.5, 2.2, 0.0), yaw=math.pi), RobotCommand(0.1, -0.5), loop())
+    assert out == STOP and "hand end" in s.active["geofence"]
+    # any other reason to stop wins: no turning while the motion capture is stale
+    s.reset(LAB, 15.0)
+    out, _ = s.filter(obs_at(robot=edge, mocap_age=0.5), RobotCommand(0.2, -0.5), loop())
+    assert out == STOP and set(s.active) == {"stale_mocap", "geofence"}
+
+
 def test_agent_error_and_nan_are_seen_and_held_until_the_next_plan():
     s = layer(tick_hz=60.0)
     err = Event(0.0, "agent_error", "RuntimeError: boom")
