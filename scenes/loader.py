@@ -8,11 +8,9 @@ silently falls back to a default.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import tomllib
-from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,7 @@ from scenes.model import (
     Workspace,
     did_you_mean,
 )
+from scenes.toml_table import MISSING, TomlTable, is_number, toml_error
 
 __all__ = [
     "SCENE_DIR",
@@ -41,9 +40,7 @@ __all__ = [
 ]
 
 SCENE_DIR = Path(__file__).resolve().parent
-BARE_KEY = re.compile(r"[A-Za-z0-9_-]+\Z")
 START_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*\Z")  # start names go into paths and the CLI
-_MISSING: Any = object()
 
 TOP_KEYS = ("description", "workspace", "goal", "stick", "robot", "obstacles", "walls", "starts")
 OBSTACLE_KEYS = {
@@ -53,100 +50,17 @@ OBSTACLE_KEYS = {
 }
 
 
-def _is_number(x: Any) -> bool:
-    """A finite int or float (not a bool; not an int too large for a float)."""
-    if isinstance(x, bool) or not isinstance(x, int | float):
-        return False
-    return abs(x) < 1e300 if isinstance(x, int) else math.isfinite(x)
-
-
-class _Table:
-    """One TOML table at a key path: refuses unknown keys up front, reads typed values."""
-
-    def __init__(self, source: str, value: Any, path: str, keys: Sequence[str] | None) -> None:
-        """`keys=None` accepts any key (a table of named tables, like `[starts]`)."""
-        self.source, self.path = source, path
-        if not isinstance(value, dict):
-            what = (
-                "a table of named tables"
-                if keys is None
-                else f"a table with the keys {', '.join(keys)}"
-            )
-            raise SceneError(source, path or "(document)", what, value)
-        unknown = [k for k in value if k not in keys] if keys is not None else []
-        if keys is not None and unknown:
-            known, hint = ", ".join(keys), did_you_mean(unknown[0], keys)
-            raise self.fail(str(unknown[0]), f"one of the known keys {known}", None, hint)
-        self.value: dict[str, Any] = value
-
-    def key(self, name: str) -> str:
-        """The key path of `name` in this table, quoted as TOML quotes keys that are not bare."""
-        part = name if BARE_KEY.match(name) else json.dumps(name)
-        return f"{self.path}.{part}" if self.path else part
-
-    def fail(self, name: str, expected: str, got: Any = None, hint: str = "") -> SceneError:
-        return SceneError(self.source, self.key(name), expected, got, hint)
-
-    def get(self, name: str, default: Any, what: str) -> Any:
-        if name in self.value:
-            return self.value[name]
-        if default is _MISSING:
-            raise self.fail(name, f"{what} (the key is missing)")
-        return default
-
-    def number(self, name: str, default: Any = _MISSING, *, unit: str, low: str = "") -> float:
-        """A finite number; `low` is "" (any), "positive" or "non-negative"."""
-        what = f"a {low + ' ' if low else ''}finite number ({unit})"
-        v = self.get(name, default, what)
-        ok = _is_number(v) and (low != "positive" or v > 0) and (low != "non-negative" or v >= 0)
-        if not ok:
-            raise self.fail(name, what, v)
-        return float(v)
-
-    def vector(self, name: str, shape: str, default: Any = _MISSING, *, unit: str) -> tuple:
-        """A list of numbers; `shape` names them, e.g. "[x, y]" (its comma count gives n)."""
-        n = shape.count(",") + 1
-        what = f"{shape}, {n} finite numbers ({unit})"
-        v = self.get(name, default, what)
-        if not (isinstance(v, list | tuple) and len(v) == n and all(_is_number(x) for x in v)):
-            raise self.fail(name, what, v)
-        return tuple(float(x) for x in v)
-
-    def text(self, name: str, default: Any = _MISSING) -> str:
-        v = self.get(name, default, "a string")
-        if not isinstance(v, str):
-            raise self.fail(name, "a string", v)
-        return v
-
-    def flag(self, name: str, default: Any = _MISSING) -> bool:
-        v = self.get(name, default, "true or false")
-        if not isinstance(v, bool):
-            raise self.fail(name, "true or false", v)
-        return v
-
-    def table(self, name: str, keys: Sequence[str] | None, default: Any = _MISSING) -> _Table:
-        listed = "named tables" if keys is None else f"the keys {', '.join(keys)}"
-        what = f"a [{self.key(name)}] table with {listed}"
-        return _Table(self.source, self.get(name, default, what), self.key(name), keys)
-
-    def array(self, name: str) -> list[Any]:
-        v = self.get(name, [], "")
-        if not isinstance(v, list):
-            raise self.fail(name, f"an array of tables ([[{self.key(name)}]])", v)
-        return v
-
-
 def _obstacle(source: str, raw: Any, path: str) -> Obstacle:
     kinds = ", ".join(f'"{k}"' for k in OBSTACLE_KEYS)
     if not isinstance(raw, dict):
         raise SceneError(source, path, f"an obstacle table with kind = {kinds}", raw)
-    kind = raw.get("kind", _MISSING)
-    if kind is _MISSING:
+    kind = raw.get("kind", MISSING)
+    if kind is MISSING:
         raise SceneError(source, f"{path}.kind", f"one of {kinds} (the key is missing)")
     if not isinstance(kind, str) or kind not in OBSTACLE_KEYS:
         hint = did_you_mean(kind, OBSTACLE_KEYS) if isinstance(kind, str) else ""
         raise SceneError(source, f"{path}.kind", f"one of {kinds}", kind, hint)
-    t = _Table(source, raw, path, OBSTACLE_KEYS[kind])
+    t = TomlTable(source, raw, path, OBSTACLE_KEYS[kind])
     if kind == "box":
         centre = t.vector("centre", "[x, y]", unit="m")
         size = t.vector("size", "[width, height]", unit="m")
@@ -159,13 +73,13 @@ def _obstacle(source: str, raw: Any, path: str) -> Obstacle:
     return _polygon(t)
 
 
-def _polygon(t: _Table) -> Obstacle:
+def _polygon(t: TomlTable) -> Obstacle:
     what = "[[x, y], ...], at least 3 points (m), convex"
-    raw = t.get("vertices", _MISSING, what)
+    raw = t.get("vertices", MISSING, what)
     if not isinstance(raw, list) or len(raw) < 3:
         raise t.fail("vertices", what, raw)
     for i, p in enumerate(raw):
-        if not (isinstance(p, list) and len(p) == 2 and all(_is_number(x) for x in p)):
+        if not (isinstance(p, list) and len(p) == 2 and all(is_number(x) for x in p)):
             key = f"{t.key('vertices')}[{i}]"
             raise SceneError(t.source, key, "[x, y], 2 finite numbers (m)", p)
     v = np.array(raw, dtype=float)
@@ -188,7 +102,7 @@ def _polygon(t: _Table) -> Obstacle:
     return Obstacle("polygon", (cx, cy), vertices=tuple((float(x), float(y)) for x, y in v))
 
 
-def _start(starts: _Table, name: Any) -> Start:
+def _start(starts: TomlTable, name: Any) -> Start:
     if not (isinstance(name, str) and START_NAME.match(name)):
         what = "a start name of letters, digits, '_' or '-' that begins with a letter"
         raise starts.fail(str(name), what, name)
@@ -212,7 +126,7 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     Raises:
         SceneError: the first problem found, naming `source`, the key path and what was expected.
     """
-    top = _Table(source, data, "", TOP_KEYS)
+    top = TomlTable(source, data, "", TOP_KEYS)
     ws = top.table("workspace", ("x", "y", "walls"))
     x = ws.vector("x", "[min, max]", unit="m")
     y = ws.vector("y", "[min, max]", unit="m")
@@ -260,7 +174,7 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
 
 
 def _wall(source: str, raw: Any, path: str) -> Wall:
-    t = _Table(source, raw, path, ("a", "b", "thickness"))
+    t = TomlTable(source, raw, path, ("a", "b", "thickness"))
     a, b = t.vector("a", "[x, y]", unit="m"), t.vector("b", "[x, y]", unit="m")
     if a == b:
         raise t.fail("b", "an end point different from a (m)", list(b))
@@ -273,22 +187,6 @@ def _display(path: Path) -> str:
         return str(path.resolve().relative_to(Path.cwd().resolve()))
     except ValueError:
         return str(path)
-
-
-_TOML_WHERE = re.compile(
-    r"^(?P<what>.*?) \((?P<where>at line \d+, column \d+|at end of document)\)$"
-)
-_TOML_TWICE = re.compile(r"^Cannot declare \((?P<keys>.*)\) twice$")
-
-
-def _toml_error(source: str, exc: tomllib.TOMLDecodeError) -> SceneError:
-    m = _TOML_WHERE.match(str(exc))
-    what, where = (m["what"], m["where"]) if m else (str(exc), "")
-    twice = _TOML_TWICE.match(what)
-    if twice:
-        keys = ".".join(k.strip().strip("'\"") for k in twice["keys"].split(",") if k.strip())
-        return SceneError(source, keys, f"each table declared once (declared again {where})")
-    return SceneError(source, where.removeprefix("at ") or "(document)", f"valid TOML ({what})")
 
 
 def load_scene(name_or_path: str | Path) -> Scene:
@@ -327,7 +225,7 @@ def parse_scene_text(text: str, source: str, name: str) -> Scene:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise _toml_error(source, exc) from None
+        raise toml_error(source, exc) from None
     return parse_scene(data, source, name)
 
 
