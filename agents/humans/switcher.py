@@ -20,7 +20,7 @@ import numpy as np
 
 from agents.config import apply_overrides
 from agents.humans.committed import SIDES, CommittedConfig
-from agents.humans.responsive import SideWalker
+from agents.humans.side_walker import SideWalker
 from agents.registry import UnknownNameError
 from agents.types import HumanCommand, Observation
 
