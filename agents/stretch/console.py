@@ -181,7 +181,8 @@ class Console:
             f"command    v {c.v:.3f} m/s   w {c.omega:+.3f} rad/s   "
             + (f"\x1b[31mSTOPPED: {stops}\x1b[0m" if stops else "moving"),
             f"safety     clamped {st.get('clamped', 0)}  wheel-scaled {st.get('wheel_scaled', 0)}"
-            f"  accel-limited {st.get('accel_limited', 0)}  stopped {st.get('stopped', 0)} ticks",
+            f"  accel-limited {st.get('accel_limited', 0)}  stopped {st.get('stopped', 0)}"
+            f"  turned at the fence {st.get('fence_turns', 0)} ticks",
             "",
             "events",
             *(f"  {e}" for e in self.events),
