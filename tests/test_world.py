@@ -131,6 +131,23 @@ def test_a_scene_sets_the_wrist_range():
         scene(yaw=1.2, yaw_limits=(-0.5, 1.0))  # the start is outside the range
 
 
+def test_at_a_wrist_stop_a_pull_across_the_stick_turns_the_robot():
+    # the person behind the robot (the stick near the upper stop, pointing back) walks on with
+    # it and pulls to their right; the robot is told to drive straight
+    turns = {}
+    for name, limits in (("stops", None), ("free", (-math.pi, 2.0 * math.pi))):
+        w = World(scene(yaw=4.40, yaw_limits=limits), "s")
+        th0 = w.robot_th
+        for _ in range(3 * TICKS_PER_S):
+            w.step(0.15, 0.0, -0.3, -0.15)
+        turns[name] = math.degrees(w.robot_th - th0)
+        if name == "stops":
+            assert w.wrist_yaw == pytest.approx(w.scene.wrist_yaw_limits[1], abs=0.01)
+    # at the stop the stick is rigid with the base: pulling its end to the right swings the
+    # robot's nose to the left, like a trailer jackknifing; a free wrist just swings
+    assert turns["stops"] > 20.0 and abs(turns["free"]) < 2.0, turns
+
+
 def test_stick_holds_while_the_person_fights_the_robot():
     w = World(scene(size=20.0), "s")
     rnd = random.Random(3)
