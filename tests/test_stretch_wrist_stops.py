@@ -42,7 +42,13 @@ def test_a_small_calibration_difference_is_accepted_and_the_tolerance_is_a_setti
     wrist = s.lab.robot.end_of_arm.get_joint("wrist_yaw")
     lo, hi = s.runner.scene.wrist_yaw_limits
     wrist.soft_motion_limits["hard"] = [lo + 0.01, hi + 0.01]
-    assert s.runner.run().outcome.kind == "timeout"
+    ticks = []
+    assert s.runner.run(on_tick=ticks.append).outcome.kind == "timeout"
+    # the recording keeps what the robot reported next to what the scene assumes
+    (cause,) = [e.cause for e in ticks[0].events if e.kind == "wrist_stops"]
+    assert cause == (
+        "the robot's wrist yaw stops are -84.9 to 257.1 deg (the scene's -85.5 to 256.5 deg)"
+    )
     wide = session(max_time=1.0, overrides={"stretch": {"wrist_stops_tolerance": 0.2}})
     wide.lab.robot.end_of_arm.get_joint("wrist_yaw").soft_motion_limits["hard"] = ZERO_T_7175
     assert wide.runner.run().outcome.kind == "timeout"

@@ -152,7 +152,7 @@ class StretchDriver:
                 self._start_robot()
             cfg = self.config
             stops = wrist_yaw_stops(self.wrist, cfg.wrist_yaw_sign, cfg.wrist_yaw_offset)
-            note = check_wrist_stops(stops, scene, cfg.wrist_stops_tolerance)
+            stops_event = check_wrist_stops(stops, scene, cfg.wrist_stops_tolerance)
             self.wrist.disable_torque()
             if not self.dry_run:
                 move_arm(
@@ -173,9 +173,9 @@ class StretchDriver:
         self._runstop = bool(self.robot.pimu.status["runstop_event"])
         obs = self._observe()
         events = self._start_events(scene, start, obs)
-        if note is not None:
-            log.warning(note)
-            events.append(Event(0.0, "wrist_stops_unknown", note))
+        if stops_event[0] == "wrist_stops_unknown":
+            log.warning(stops_event[1])
+        events.append(Event(0.0, *stops_event))
         return obs, self._info(obs, events, None)
 
     def step(self, cmd: RobotCommand) -> tuple[Observation, dict[str, Any]]:

@@ -106,20 +106,23 @@ def wrist_yaw_stops(wrist: Any, sign: float, offset: float) -> tuple[float, floa
 
 def check_wrist_stops(
     stops: tuple[float, float] | None, scene: Scene, tolerance: float
-) -> str | None:
+) -> tuple[str, str]:
     """Compare the robot's wrist yaw stops with the scene's `robot.wrist_yaw_limits`.
 
     The simulated people, the scene checks and the recorded scene assume the scene's stops,
     so a robot whose stops differ by more than `tolerance` rad is refused with the values to
-    set. Returns a note for the recording when the stops are unknown, else None.
+    set. Returns the event (kind, cause) that records the comparison: `wrist_stops` with both
+    ranges, or `wrist_stops_unknown` when stretch_body does not report them.
     """
     if stops is None:
-        return "stretch_body reports no wrist yaw hard limits; robot.wrist_yaw_limits not checked"
+        note = "stretch_body reports no wrist yaw hard limits; robot.wrist_yaw_limits not checked"
+        return "wrist_stops_unknown", note
     lo, hi = stops
     want_lo, want_hi = scene.wrist_yaw_limits
-    if max(abs(lo - want_lo), abs(hi - want_hi)) <= tolerance:
-        return None
     deg = f"{math.degrees(lo):.1f} to {math.degrees(hi):.1f} deg"
+    if max(abs(lo - want_lo), abs(hi - want_hi)) <= tolerance:
+        scene_deg = f"{math.degrees(want_lo):.1f} to {math.degrees(want_hi):.1f} deg"
+        return "wrist_stops", f"the robot's wrist yaw stops are {deg} (the scene's {scene_deg})"
     raise StretchError(
         f"{scene.source or scene.name}: robot.wrist_yaw_limits: expected this robot's wrist "
         f"yaw stops, [{lo:.6f}, {hi:.6f}] rad ({deg}, from stretch_body's calibrated limits "
