@@ -13,13 +13,12 @@ raising; the checks and the waits below live in `agents.stretch.startup`), disab
 yaw torque so the stick swings freely, refuses a scene whose `robot.wrist_yaw_limits` differ
 from the robot's calibrated yaw stops by more than `wrist_stops_tolerance`, moves the lift and
 the arm once to the scene's carrying height and extension (then they hold), and waits for
-motion capture. The wrist torque is
-disabled again after every runstop release, for `torque_settle` seconds, because stretch_body's
-runstop sentry re-enables it. `close()` stops the base and calls `robot.stop()`; the runner
-calls it on every ending, including exceptions and Ctrl-C (stretch_body's own SIGINT handler is
-replaced by the previous one so Ctrl-C stays a KeyboardInterrupt). With `dry_run` nothing is
-actuated: the agent's commands are computed and recorded, the base, lift and arm never move (the
-wrist is still made free).
+motion capture. The wrist torque is disabled again after every runstop release, for
+`torque_settle` seconds, because stretch_body's runstop sentry re-enables it. `close()` stops
+the base and calls `robot.stop()`; the runner calls it on every ending, including exceptions
+and Ctrl-C (stretch_body's own SIGINT handler is replaced by the previous one so Ctrl-C stays a
+KeyboardInterrupt). With `dry_run` nothing is actuated: the agent's commands are computed and
+recorded, the base, lift and arm never move (the wrist is still made free).
 
 Observations: base pose from motion capture (the robot's rigid body, offset by
 `tf_base_marker`), odometry velocity from `base.status` (x_vel, theta_vel), wrist yaw from the
