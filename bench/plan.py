@@ -15,8 +15,9 @@ keeps the ratios fair.
 
 Then it runs the lab trials of IC-MPC (reference profile) with a committed person, from each
 of the three starts and for each side, for `--lab-seeds` seeds (0 skips them), and prints each
-trial's outcome, the side the stick passed (winding number of its centre, |w| >= 1/4) and the
-most entropy after it passed. A trial counts when it ends at the goal, on the person's side,
+trial's outcome, the side the stick passed (winding number of its centre, |w| >= 1/4), the
+most entropy after it passed and how near the stick came to the goal centre (the goal's radius
+is the scene's, 0.25 m in the lab). A trial counts when it ends at the goal, on the person's side,
 with that entropy below 0.1 bit.
 """
 
@@ -114,36 +115,44 @@ def p90(xs: list[float]) -> float:
     return s[min(len(s) - 1, math.ceil(0.9 * len(s)) - 1)]
 
 
-def lab_trial(start: str, side: str, seed: int, scene: str = "lab") -> tuple[str, str, float, bool]:
-    """One lab trial: (outcome, side passed, most entropy after passing, whether it counts)."""
+def lab_trial(
+    start: str, side: str, seed: int, scene: str = "lab"
+) -> tuple[str, str, float, float, bool]:
+    """One lab trial: (outcome, side passed, most entropy after passing, how near the stick
+    came to the goal centre in m, whether it counts)."""
+    from agents.geometry import segment_distance
     from sandbox.trial import TrialSpec, build_trial
 
     spec = TrialSpec(scene=scene, robot="icmpc", human=f"committed:{side}", start=start,
                      out=None, max_time=40.0, seed=seed)  # fmt: skip
     run = build_trial(spec)
     run.reset()
-    w, h = 0.0, 0.0
+    w, h, near = 0.0, 0.0, math.inf
+    gx, gy = run.scene.goal
     while not run.done:
         tick = run.step()
+        ends = tick.truth.get("stick_ends")
+        if ends is not None:
+            near = min(near, segment_distance(*ends, gx, gy))
         if tick.decided and "winding" in tick.info:
             w = float(tick.info["winding"][0])
             if abs(w) >= 0.25:
                 h = max(h, float(tick.info["entropy_bits"]))
     passed = "left" if w <= -0.25 else "right" if w >= 0.25 else "-"
     kind = run.outcome.kind if run.outcome is not None else "-"
-    return kind, passed, h, kind == "goal" and passed == side and h < DECIDED_BITS
+    return kind, passed, h, near, kind == "goal" and passed == side and h < DECIDED_BITS
 
 
 def lab(seeds: int, scene: str = "lab") -> None:
     print(f"{scene}: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
-          "outcome / side passed / most bits after passing")  # fmt: skip
+          "outcome / side passed / most bits after passing / nearest stick to goal, m")  # fmt: skip
     ok = [0] * seeds
     for start, side in LAB_TRIALS:
         cells = []
         for seed in range(seeds):
-            kind, passed, h, good = lab_trial(start, side, seed, scene)
+            kind, passed, h, near, good = lab_trial(start, side, seed, scene)
             ok[seed] += good
-            cells.append(f"{kind:>13s} {passed:>5s} {h:4.2f}{'' if good else ' *'}")
+            cells.append(f"{kind:>9s} {passed:>5s} {h:4.2f} {near:4.2f}{'' if good else ' *'}")
         print(f"  {start:6s} {side:5s} " + " | ".join(cells))
     print("  trials that count, per seed: " + ", ".join(f"{n}/{len(LAB_TRIALS)}" for n in ok))
 
