@@ -231,7 +231,8 @@ def test_live_tuning_changes_the_planner_and_is_recorded(app_factory, tmp_path) 
     frames(app, 2)
     assert app.live.agent.config.w_ent == pytest.approx(1.25)
     app.close()
-    rows = [json.loads(line) for line in (run_dirs(tmp_path)[0] / "ticks.jsonl").open()]
+    lines = (run_dirs(tmp_path)[0] / "ticks.jsonl").read_text().splitlines()
+    rows = [json.loads(line) for line in lines]
     tuned = [r["agent"]["tune_w_ent"] for r in rows if "agent" in r]
     assert tuned[0] == pytest.approx(1.0) and tuned[-1] == pytest.approx(1.25)
 

@@ -146,7 +146,10 @@ def test_a_killed_session_resumes_losing_only_the_trial_in_progress(tmp_path: Pa
             time.sleep(0.01)
     finally:
         proc.wait(timeout=30)
-    assert proc.returncode == -signal.SIGKILL, proc.stderr.read().decode() if proc.stderr else ""
+        err = proc.stderr.read().decode() if proc.stderr else ""
+        if proc.stderr:
+            proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL, err
     snapshot = json.loads(session_file.read_text())
     assert snapshot["status"] == "in_progress"
     running = [t for t in snapshot["trials"] if t["status"] == "running"]

@@ -42,6 +42,8 @@ def app(tmp_path: Path):  # type: ignore[no-untyped-def]
     session = Session.create(tmp_path, parse_study(STUDY, "w.toml", "w"), "P02", auto=False)
     a = PilotApp(session, surf)
     yield a
+    if not a.closed:  # a test that leaves a trial running: end it as the window's quit does
+        a.quit("the test ended")
     pygame.quit()
 
 

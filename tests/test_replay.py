@@ -139,6 +139,10 @@ def test_mp4_video_is_written_when_ffmpeg_is_there(runs: dict[bool, Path], tmp_p
     out = tmp_path / "run.mp4"
     n = write_video(ReplayTrack(load_recording(runs[False])), str(out), (640, 480), fps=10.0)
     assert n > 20 and out.stat().st_size > 1000
+    # ffmpeg that cannot write its file stops reading: its own reason is reported, no traceback
+    bad = tmp_path / "no such folder" / "run.mp4"
+    with pytest.raises(RuntimeError, match="ffmpeg failed writing .*No such file or directory"):
+        write_video(ReplayTrack(load_recording(runs[False])), str(bad), (640, 480), fps=10.0)
 
 
 def test_replay_command_errors_are_one_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

@@ -4,6 +4,7 @@ the PATH, .gif through Pillow)."""
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import subprocess
 from collections.abc import Iterator
@@ -248,17 +249,20 @@ def _write_ffmpeg(track: ReplayTrack, path: str, size: tuple[int, int], fps: flo
     cmd = [exe, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
            "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-", "-an", "-vcodec", "libx264",
            "-pix_fmt", "yuv420p", "-crf", "20", "-preset", "veryfast", path]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
     n = 0
-    assert proc.stdin is not None
-    try:
-        for surf in video_frames(track, size, fps, speed, overlays):
-            proc.stdin.write(pygame.image.tobytes(surf, "RGB"))
-            n += 1
-    finally:
-        proc.stdin.close()
-        err = proc.stderr.read().decode(errors="replace") if proc.stderr else ""
-        code = proc.wait()
+    with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
+        assert proc.stdin is not None and proc.stderr is not None
+        try:
+            for surf in video_frames(track, size, fps, speed, overlays):
+                proc.stdin.write(pygame.image.tobytes(surf, "RGB"))
+                n += 1
+        except BrokenPipeError:  # ffmpeg stopped reading: its own message says why
+            pass
+        finally:
+            with contextlib.suppress(BrokenPipeError):
+                proc.stdin.close()
+            err = proc.stderr.read().decode(errors="replace")
+            code = proc.wait()
     if code != 0:
         raise RuntimeError(f"ffmpeg failed writing {path}: {err.strip()[:300]}")
     return n
