@@ -140,13 +140,19 @@ def test_mp4_video_is_written_when_ffmpeg_is_there(runs: dict[bool, Path], tmp_p
     n = write_video(ReplayTrack(load_recording(runs[False])), str(out), (640, 480), fps=10.0)
     assert n > 20 and out.stat().st_size > 1000
     # ffmpeg that cannot write its file stops reading: its own reason is reported, no traceback
-    bad = tmp_path / "no such folder" / "run.mp4"
-    with pytest.raises(RuntimeError, match="ffmpeg failed writing .*No such file or directory"):
+    bad = tmp_path / "a folder.mp4"
+    bad.mkdir()
+    with pytest.raises(RuntimeError, match="ffmpeg failed writing .*a folder.mp4"):
         write_video(ReplayTrack(load_recording(runs[False])), str(bad), (640, 480), fps=10.0)
 
 
-def test_replay_command_errors_are_one_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_replay_command_errors_are_one_line(runs: dict[bool, Path], tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     from sandbox.cli import main
+
+    for video in ("x.gif", "x.mp4"):
+        missing = tmp_path / "no such folder" / video
+        assert main(["replay", str(runs[False]), "--video", str(missing)]) == 2
+        assert "the folder" in capsys.readouterr().err and not missing.parent.exists()
 
     assert main(["replay", str(tmp_path / "missing"), "--video", "x.gif"]) == 2
     assert "run directory" in capsys.readouterr().err

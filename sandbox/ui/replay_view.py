@@ -205,6 +205,9 @@ def write_video(track: ReplayTrack, path: str, size: tuple[int, int] = (1280, 80
                 overlays: Overlays | None = None) -> int:  # fmt: skip
     """Write the replay to `path` (.mp4 or .gif); returns the number of frames written."""
     suffix = Path(path).suffix.lower()
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise ValueError(f"--video {path}: the folder {folder} does not exist")
     if suffix == ".gif":
         return _write_gif(track, path, size, fps or 12.0, speed, overlays)
     if suffix not in (".mp4", ".mkv", ".webm", ".mov"):
