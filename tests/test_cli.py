@@ -225,3 +225,24 @@ def test_an_unknown_settings_section_is_refused_with_a_suggestion(tmp_path):
     assert "icmpx: unknown settings section" in err.getvalue()
     assert "did you mean 'icmpc'" in err.getvalue()
     assert not any(tmp_path.iterdir()), "nothing is recorded for a refused command"
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("icmpc.samples=abc", "icmpc.samples: expected an integer, got 'abc'"),
+        ("stretch.tick_hz=0", "stretch: tick_hz: expected a positive rate in Hz"),
+        ("committed.preferred_speed=-1", "committed: preferred_speed: expected a positive number"),
+        ("mocap.robot_bdy=x", "mocap.robot_bdy: unknown setting"),
+    ],
+)
+def test_a_bad_value_is_refused_even_in_a_section_this_run_does_not_use(
+    tmp_path, capsys, setting, message
+):
+    from sandbox.cli import main
+
+    # the robot is `stop` and the person responsive: none of these sections is read by the run
+    rc = main(["rollout", "--robot", "stop", "--human", "responsive", "--set", setting,
+               "--out", str(tmp_path)])  # fmt: skip
+    assert rc == 2 and message in capsys.readouterr().err
+    assert not any(tmp_path.iterdir()), "nothing is recorded for a refused command"
