@@ -246,3 +246,38 @@ def test_a_bad_value_is_refused_even_in_a_section_this_run_does_not_use(
                "--out", str(tmp_path)])  # fmt: skip
     assert rc == 2 and message in capsys.readouterr().err
     assert not any(tmp_path.iterdir()), "nothing is recorded for a refused command"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["study", "--robots", "stop", "--participants", "1", "--out", "FILE"],
+         "--out FILE: expected a folder for recordings, not a file"),
+        (["pilot", "--study", "paper", "--participant", "P1", "--auto", "--out", "FILE"],
+         "--out FILE: expected a folder for recordings, not a file"),
+        (["rollout", "--jobs", "-1"], "argument --jobs: expected a number of worker processes"),
+        (["play", "--frames", "2", "--fps", "0"], "argument --fps: expected a whole number >= 1"),
+    ],
+)  # fmt: skip
+def test_bad_folders_and_rates_are_refused_in_one_line(tmp_path, capsys, argv, message):
+    from sandbox.cli import main
+
+    file = tmp_path / "a file"
+    file.write_text("keep me\n")
+    argv = [str(file) if a == "FILE" else a for a in argv]
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse's own refusals exit from inside the parser
+        rc = exc.code
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert message.replace("FILE", str(file)) in err and "Traceback" not in err
+    assert file.read_text() == "keep me\n"
+
+
+def test_analyze_refuses_a_folder_without_a_study_before_writing_anything(tmp_path, capsys):
+    from sandbox.cli import main
+
+    out = tmp_path / "report"
+    assert main(["analyze", str(tmp_path / "no study here"), "--out", str(out)]) == 2
+    assert "expected a study folder" in capsys.readouterr().err and not out.exists()

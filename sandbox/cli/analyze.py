@@ -17,9 +17,14 @@ def run(args: argparse.Namespace) -> int:
     """Analyse and print where the report went, with the headline numbers."""
     from pathlib import Path
 
+    from sandbox.cli import UsageError
     from sandbox.study.analyze import analyze
 
-    summary = analyze(args.folder, args.out)
+    try:  # the study folder is read and checked before anything is written
+        summary = analyze(args.folder, args.out)
+    except (FileExistsError, NotADirectoryError):
+        what = "expected a folder for the report, not a file"
+        raise UsageError(f"--out {args.out}: {what}") from None
     out = Path(args.out or args.folder)
     q = summary["quality"]
     counts = {k: len(q[k]) for k in ("aborted", "repeated", "interrupted", "missing_recordings")}

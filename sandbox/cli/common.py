@@ -33,6 +33,30 @@ def positive_float(text: str) -> float:
     return value
 
 
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1."""
+    try:
+        value = int(text, 10)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def jobs(text: str) -> int:
+    """An argparse type: a number of worker processes, >= 0 (0: one per core)."""
+    try:
+        value = int(text, 10)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(
+            f"expected a number of worker processes >= 1 (0: one per core), got {text!r}"
+        )
+    return value
+
+
 def seed(text: str) -> int:
     """An argparse type: a non-negative integer seed."""
     try:
@@ -116,14 +140,18 @@ def check_values(overrides: dict[str, dict[str, Any]]) -> None:
             make_human(_CHECK_SPECS.get(section, section), {section: values})
 
 
-def recordings_folder(out: str) -> str:
-    """Create the `--out` folder (and its parents) or raise UsageError saying why it cannot be."""
+def recordings_folder(out: str, what: str = "recordings") -> str:
+    """Create the `--out` folder (and its parents) or raise UsageError saying why it cannot be.
+
+    Args:
+        what: what the folder is for, in the message ("recordings", "the report").
+    """
     from sandbox.cli import UsageError
 
     try:
         Path(out).mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
-        raise UsageError(f"--out {out}: expected a folder for recordings, not a file") from None
+    except (FileExistsError, NotADirectoryError):
+        raise UsageError(f"--out {out}: expected a folder for {what}, not a file") from None
     except OSError as exc:
         raise UsageError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
     return out

@@ -46,6 +46,7 @@ def _size(text: str) -> tuple[int, int]:
 def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """Create or resume the session the arguments name; raises UsageError or StudyError."""
     from sandbox.cli import UsageError
+    from sandbox.cli.common import recordings_folder
     from sandbox.study.protocol import check_settings, load_study, study_path
     from sandbox.study.session import Session, SessionError, check_name
 
@@ -61,6 +62,7 @@ def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             return session
         study = load_study(args.study)
         check_settings(study)
+        recordings_folder(args.out)
         return Session.create(args.out, study, args.participant, auto=args.auto)
     except SessionError as exc:
         raise UsageError(str(exc)) from None

@@ -5,18 +5,19 @@ from __future__ import annotations
 import argparse
 import os
 
-from sandbox.cli.common import add_settings_arguments, positive_float, seed
+from sandbox.cli.common import add_settings_arguments, positive_float, positive_int, seed
 
 HELP = "open the interactive sandbox: walk the person with the keyboard or a gamepad"
 
 
 def add_window_arguments(p: argparse.ArgumentParser) -> None:
     """`--frames --screenshot --stats --size --fps` (shared with `demo`)."""
-    p.add_argument("--frames", type=int, help="run this many frames, then exit (scripts, tests)")
+    p.add_argument("--frames", type=positive_int,
+                   help="run this many frames, then exit (scripts, tests)")  # fmt: skip
     p.add_argument("--screenshot", metavar="PNG", help="save the last frame as a PNG")
     p.add_argument("--stats", action="store_true", help="print frame-time figures at the end")
     p.add_argument("--size", default="1280x800", help="window size WxH in pixels (1280x800)")
-    p.add_argument("--fps", type=int, default=60, help="frame rate (default: 60)")
+    p.add_argument("--fps", type=positive_int, default=60, help="frame rate (default: 60)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

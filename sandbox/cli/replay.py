@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import os
 
+from sandbox.cli.common import positive_float, positive_int
 from sandbox.cli.play import parse_size
 
 HELP = "play a recording back in a window, or write it to a video (--video out.mp4|.gif)"
@@ -15,13 +16,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the replay arguments."""
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (meta.json + ticks.jsonl)")
     p.add_argument("--video", metavar="FILE", help="write a .mp4 or .gif instead of a window")
-    p.add_argument("--speed", type=float, default=1.0, help="playback speed (default: 1)")
-    p.add_argument("--fps", type=float, default=None,
+    p.add_argument("--speed", type=positive_float, default=1.0, help="playback speed (default: 1)")
+    p.add_argument("--fps", type=positive_float, default=None,
                    help="video frames per second (default: 30 for mp4, 12 for gif)")  # fmt: skip
     p.add_argument("--size", default=None, help="frame size WxH (1280x800; gif 960x600)")
     p.add_argument("--overlays", default="belief,planner",
                    help="belief, planner, model or none (default: belief,planner)")  # fmt: skip
-    p.add_argument("--frames", type=int, help="window: run this many frames, then exit")
+    p.add_argument("--frames", type=positive_int, help="window: run this many frames, then exit")
 
 
 def _overlays(text: str):  # type: ignore[no-untyped-def]
@@ -44,8 +45,6 @@ def run(args: argparse.Namespace) -> int:
 
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
-    if args.speed <= 0:
-        raise UsageError(f"--speed: expected a positive factor, got {args.speed}")
     if not os.path.isdir(args.run_dir):
         raise UsageError(f"{args.run_dir}: expected a run directory (meta.json + ticks.jsonl)")
     from sandbox.replay import ReplayTrack

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
-from sandbox.cli.common import add_trial_arguments, overrides_from, recordings_folder
+from sandbox.cli.common import add_trial_arguments, jobs, overrides_from, recordings_folder
 
 if TYPE_CHECKING:
     from agents.runner import EpisodeResult
@@ -29,7 +29,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--trials", type=int, default=1, help="run N trials, seeds SEED..SEED+N-1 (default: 1)"
     )
-    p.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
+    p.add_argument("--jobs", type=jobs, default=0,
+                   help="worker processes (default, or 0: one per core)")  # fmt: skip
 
 
 def summary(result: EpisodeResult, spec: TrialSpec) -> dict[str, Any]:

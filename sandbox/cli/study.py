@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from sandbox.cli.common import add_settings_arguments, positive_float, seed
+from sandbox.cli.common import add_settings_arguments, jobs, positive_float, recordings_folder, seed
 
 if TYPE_CHECKING:
     from sandbox.study.study import StudyConfig
@@ -42,7 +42,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--max-time", type=positive_float, default=60.0, help="timeout per trial, s (default: 60)"
     )
-    p.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
+    p.add_argument("--jobs", type=jobs, default=0,
+                   help="worker processes (default, or 0: one per core)")  # fmt: skip
     p.add_argument(
         "--resume", action="store_true", help="continue a study in DIR; finished trials are kept"
     )
@@ -80,9 +81,10 @@ def run(args: argparse.Namespace) -> int:
         overrides=overrides_from(args),
     )
     _check_trial(cfg)
-    jobs = args.jobs if args.jobs > 0 else default_jobs()
+    recordings_folder(args.out)
+    n_jobs = args.jobs if args.jobs > 0 else default_jobs()
     try:
-        run = run_study(cfg, args.out, jobs=jobs, resume=args.resume, progress=not args.quiet)
+        run = run_study(cfg, args.out, jobs=n_jobs, resume=args.resume, progress=not args.quiet)
     except StudyError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:

@@ -163,8 +163,8 @@ def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
 
     root = Path(root)
     out = Path(out) if out is not None else root
+    sessions = load_sessions(root)  # a folder that holds no study is refused before any write
     out.mkdir(parents=True, exist_ok=True)
-    sessions = load_sessions(root)
     labels = conditions_of(sessions)
     names = list(labels.values())
     rows, missing = trial_rows(sessions, labels)
