@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.types import Event, Outcome
+from agents.types import OBSERVATION_COLUMNS, Event, Outcome
 
 
 @dataclass
@@ -114,7 +114,7 @@ def load_recording(path: str | Path) -> Recording:
         t=np.array([r["t"] for r in rows], dtype=float),
         obs=np.array(
             [[np.nan if x is None else x for x in r["obs"]] for r in rows], dtype=float
-        ).reshape(len(rows), -1),
+        ).reshape(len(rows), -1 if rows else len(OBSERVATION_COLUMNS)),
         robot_cmd=np.array([r["u"] for r in rows], dtype=float).reshape(-1, 2),
         human_cmd=np.array([r["h"] for r in rows], dtype=float).reshape(-1, 2),
         decided=np.array([bool(r["d"]) for r in rows], dtype=bool),

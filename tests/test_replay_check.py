@@ -73,3 +73,21 @@ def test_replay_gives_the_recorded_commands(recordings_dir: Path) -> None:
 def test_check_refuses_what_is_not_a_run_directory(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     assert main(["check", str(tmp_path)]) == 2
     assert "meta.json" in capsys.readouterr().err
+
+
+def test_a_broken_or_empty_recording_is_one_line_for_check_replay_and_the_replayed_person(
+    recordings_dir: Path,
+    tmp_path: Path,
+    capsys,  # type: ignore[no-untyped-def]
+) -> None:
+    run = record(recordings_dir, "straight", "committed:left", seconds=1.0)
+    (run / "meta.json").write_text('{"format": 1, "scene": 5', encoding="utf-8")
+    assert main(["check", str(run)]) == 2
+    assert "meta.json: expected JSON" in capsys.readouterr().err
+    empty = record(recordings_dir, "straight", "committed:left", seconds=1.0)
+    (empty / "ticks.jsonl").write_text("", encoding="utf-8")
+    assert main(["replay", str(empty), "--video", str(tmp_path / "x.gif")]) == 2
+    assert "expected at least one tick" in capsys.readouterr().err
+    rc = main(["rollout", "--human", f"replay:{empty}", "--out", str(tmp_path / "out")])
+    assert rc == 2 and "at least one tick of the person's commands" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()

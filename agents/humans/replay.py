@@ -60,6 +60,8 @@ def read_commands(run_dir: str | Path) -> tuple[np.ndarray, list[tuple[float, fl
             cmds.append((float(h[0]), float(h[1])))
         except (KeyError, TypeError, ValueError, IndexError):
             raise ReplayError(f"{path}: tick {n}: h: expected the person's [vx, vy]") from None
+    if not cmds:
+        raise ReplayError(f"{path}: expected at least one tick of the person's commands")
     return np.asarray(times, dtype=float), cmds
 
 

@@ -21,13 +21,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Re-simulate and compare; 0 when identical, 1 with the first differing tick and field."""
-    from agents.recording import RecordingError
+    from agents.recording_reader import read_meta
     from sandbox.study.reproduce import compare_runs, resimulate
 
     run_dir = Path(args.run_dir)
-    if not (run_dir / "meta.json").is_file():
-        raise RecordingError(f"{run_dir}: no meta.json (not a run directory)")
-    meta = json.loads((run_dir / "meta.json").read_text(encoding="utf-8"))
+    meta = read_meta(run_dir)
     keep: str | None = args.keep
     out_dir = keep or tempfile.mkdtemp(prefix="check_")
     try:
