@@ -42,6 +42,13 @@ def load_config_file(path: str | Path) -> dict[str, dict[str, Any]]:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such config file") from None
+    except IsADirectoryError:
+        what = "expected a TOML file of [section] settings, not a folder"
+        raise ConfigError(f"{p}: {what}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{p}: expected a UTF-8 TOML text file") from None
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read the config file ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: expected valid TOML ({exc})") from None
     for section, table in data.items():

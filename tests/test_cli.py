@@ -139,6 +139,7 @@ BAD = [
     (["rollout", "--max-time", "-1"], "argument --max-time: expected a positive number, got '-1'"),
     (["rollout", "--seed", "x"], "argument --seed: expected a non-negative integer, got 'x'"),
     (["rollout", "--config", "/no/such.toml"], "/no/such.toml: no such config file"),
+    (["rollout", "--config", str(ROOT / "scenes")], "scenes: expected a TOML file of [section]"),
     (["scenes", "nope"], "nope: scene: expected a scene name"),
     (["frobnicate"], "argument COMMAND: invalid choice: 'frobnicate'"),
 ]
@@ -281,3 +282,10 @@ def test_analyze_refuses_a_folder_without_a_study_before_writing_anything(tmp_pa
     out = tmp_path / "report"
     assert main(["analyze", str(tmp_path / "no study here"), "--out", str(out)]) == 2
     assert "expected a study folder" in capsys.readouterr().err and not out.exists()
+
+
+def test_a_config_file_that_is_not_text_is_one_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "settings.toml"
+    path.write_bytes(b"\xff\xfe[icmpc]")
+    assert main(["rollout", "--config", str(path), "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == f"error: {path}: expected a UTF-8 TOML text file\n"
