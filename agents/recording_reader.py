@@ -56,7 +56,7 @@ def read_meta(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     try:
         meta = json.loads((p / "meta.json").read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         raise RecordingError(f"{p}: no meta.json (not a run directory)") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{p / 'meta.json'}: expected JSON ({exc})") from None
@@ -91,7 +91,7 @@ def read_tick_rows(path: str | Path) -> list[dict[str, Any]]:
                     keys = ", ".join(sorted(TICK_KEYS))
                     raise RecordingError(f"{ticks}:{n}: expected a tick object with {keys}")
                 rows.append(row)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         raise RecordingError(f"{ticks}: missing (not a complete run directory)") from None
     except UnicodeDecodeError:
         raise RecordingError(f"{ticks}: expected UTF-8 JSON lines") from None

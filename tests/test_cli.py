@@ -289,3 +289,35 @@ def test_a_config_file_that_is_not_text_is_one_line(tmp_path: Path, capsys) -> N
     path.write_bytes(b"\xff\xfe[icmpc]")
     assert main(["rollout", "--config", str(path), "--out", str(tmp_path)]) == 2
     assert capsys.readouterr().err == f"error: {path}: expected a UTF-8 TOML text file\n"
+
+
+def test_files_that_are_not_what_a_command_reads_are_one_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\xff\xfe\x00")
+    study = tmp_path / "study"
+    (study / "P1").mkdir(parents=True)
+    (study / "P1" / "session.json").write_bytes(b"\xff")
+    cases = [
+        (["pilot", "--study", str(binary), "--participant", "P1", "--auto",
+          "--out", str(tmp_path / "out")], "expected a study file in UTF-8 text"),
+        (["check", str(binary)], "no meta.json (not a run directory)"),
+        (["rollout", "--human", f"replay:{binary}", "--out", str(tmp_path / "out")],
+         "missing (not a complete run directory)"),
+        (["analyze", str(study)], "session.json: expected a session file in JSON"),
+    ]  # fmt: skip
+    for argv, message in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and err.count("\n") == 1 and message in err, err
+
+
+def test_a_session_without_its_copy_of_the_study_cannot_resume(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "rec"
+    short = tmp_path / "short.toml"
+    short.write_text('max_time = 0.5\n[practice]\nrounds = 0\n[conditions.a]\nrobot = "stop"\n')
+    argv = ["pilot", "--study", str(short), "--participant", "P1", "--auto", "--out", str(out)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    (out / "short" / "P1" / "study.toml").unlink()
+    assert main([*argv, "--resume"]) == 2
+    assert "study.toml: missing; a session resumes from its own copy" in capsys.readouterr().err

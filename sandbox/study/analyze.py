@@ -42,7 +42,7 @@ def load_sessions(root: str | Path) -> list[tuple[Path, dict[str, Any]]]:
     for path in sorted(root.glob("*/session.json")):
         try:
             out.append((path.parent, json.loads(path.read_text(encoding="utf-8"))))
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise RecordingError(f"{path}: expected a session file in JSON ({exc})") from None
     if not out:
         raise RecordingError(f"{root}: expected PARTICIPANT/session.json files; found none")

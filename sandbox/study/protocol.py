@@ -223,7 +223,10 @@ def load_study(name_or_path: str | Path) -> Study:
     if not path.is_file():
         known = ", ".join(study_names()) or "none"
         raise StudyError(f"{path}: <file>: expected an existing study file or one of: {known}")
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise StudyError(f"{path}: <file>: expected a study file in UTF-8 text") from None
     return parse_study(text, str(path), path.stem)
 
 

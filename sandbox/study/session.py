@@ -128,12 +128,17 @@ class Session:
             raise SessionError(f"{path}: no session to resume; start one without --resume")
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise SessionError(f"{path}: expected a session file in JSON ({exc})") from None
-        study = parse_study(
-            (folder / "study.toml").read_text(encoding="utf-8"), str(folder / "study.toml"),
-            study_name,
-        )  # fmt: skip
+        copy = folder / "study.toml"
+        try:
+            text = copy.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise SessionError(f"{copy}: missing; a session resumes from its own copy of the "
+                               "study") from None  # fmt: skip
+        except UnicodeDecodeError:
+            raise SessionError(f"{copy}: expected the session's study file as UTF-8 text") from None
+        study = parse_study(text, str(copy), study_name)
         session = cls(folder, study, data)
         if [_step_dict(s) for s in session.steps] != data["plan"]:
             raise SessionError(f"{path}: the plan no longer matches {folder / 'study.toml'}")
