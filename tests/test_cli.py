@@ -321,3 +321,24 @@ def test_a_session_without_its_copy_of_the_study_cannot_resume(tmp_path: Path, c
     (out / "short" / "P1" / "study.toml").unlink()
     assert main([*argv, "--resume"]) == 2
     assert "study.toml: missing; a session resumes from its own copy" in capsys.readouterr().err
+
+
+def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_starts(
+    tmp_path: Path,
+    capsys,  # type: ignore[no-untyped-def]
+) -> None:
+    batch = ["rollout", "--robot", "icmpc", "--scene", "two_obstacles", "--trials", "3",
+             "--out", str(tmp_path / "rec")]  # fmt: skip
+    assert main(batch) == 2
+    assert "the reference profile models one obstacle" in capsys.readouterr().err
+    assert not any((tmp_path / "rec").iterdir())
+    study = tmp_path / "two.toml"
+    study.write_text(
+        'scene = "two_obstacles"\n[practice]\nrounds = 0\n[conditions.a]\nrobot = "icmpc"\n'
+    )
+    out = tmp_path / "pilot"
+    pilot = ["pilot", "--study", str(study), "--participant", "P1", "--auto", "--out", str(out)]
+    assert main(pilot) == 2
+    err = capsys.readouterr().err
+    assert "two.toml: conditions.a.robot: icmpc: the reference profile" in err
+    assert not out.exists()  # no session was created

@@ -149,10 +149,15 @@ def test_mp4_video_is_written_when_ffmpeg_is_there(runs: dict[bool, Path], tmp_p
 def test_replay_command_errors_are_one_line(runs: dict[bool, Path], tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     from sandbox.cli import main
 
+    (tmp_path / "a file").write_text("keep me\n")
     for video in ("x.gif", "x.mp4"):
-        missing = tmp_path / "no such folder" / video
-        assert main(["replay", str(runs[False]), "--video", str(missing)]) == 2
-        assert "the folder" in capsys.readouterr().err and not missing.parent.exists()
+        blocked = tmp_path / "a file" / video  # a file where the folder would be
+        assert main(["replay", str(runs[False]), "--video", str(blocked)]) == 2
+        assert "cannot make the folder" in capsys.readouterr().err
+    assert (tmp_path / "a file").read_text() == "keep me\n"
+    made = tmp_path / "new" / "folder" / "x.gif"  # missing folders are made
+    assert main(["replay", str(runs[False]), "--video", str(made), "--fps", "2"]) == 0
+    assert made.stat().st_size > 0
 
     assert main(["replay", str(tmp_path / "missing"), "--video", "x.gif"]) == 2
     assert "run directory" in capsys.readouterr().err

@@ -78,6 +78,12 @@ def test_a_bad_setting_stops_the_study_before_any_trial(tmp_path: Path, capsys) 
         err = capsys.readouterr().err
         assert expected in err and len(err.strip().splitlines()) == 1, err
         assert not out.exists()  # nothing planned, nothing recorded
+    # a robot that refuses the scene only says so when its trial starts: that too comes first
+    out = tmp_path / "two"
+    argv = ["study", "--robots", "icmpc", "--scene", "two_obstacles", "--participants", "1"]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "the reference profile models one obstacle" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def _without_timing(summary: dict) -> list[dict]:

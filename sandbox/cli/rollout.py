@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from typing import TYPE_CHECKING, Any
@@ -89,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
 
         if args.trials < 1:
             raise UsageError(f"--trials: expected at least 1, got {args.trials}")
+        # start the first trial here: a robot that refuses the scene is one line, not N errors
+        build_trial(dataclasses.replace(spec, out=None)).reset()
         return run_rollout_batch(spec, args.trials, args.jobs or default_jobs(), args.json)
     runner = build_trial(spec)
     try:

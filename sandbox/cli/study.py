@@ -111,9 +111,10 @@ def _check_names(robots: tuple[str, ...], human: str) -> None:
 
 
 def _check_trial(cfg: StudyConfig) -> None:
-    """Build the first planned trial of each robot before the study starts, so that a bad
-    setting (`--set committed.nope=1`, a trait the population draws) is one line and exit
-    code 2, not an error recorded in every trial."""
+    """Build and start the first planned trial of each robot before the study starts, so that
+    a bad setting (`--set committed.nope=1`, a trait the population draws) or a robot that
+    refuses the scene (the reference profile with two obstacles) is one line and exit code 2,
+    not an error recorded in every trial."""
     from sandbox.study.study import PlannedTrial, plan_trials, spec_for
     from sandbox.trial import build_trial
     from scenes.loader import load_scene
@@ -122,7 +123,7 @@ def _check_trial(cfg: StudyConfig) -> None:
     for trial in plan_trials(cfg, cfg.starts or load_scene(cfg.scene).start_names):
         first.setdefault(trial.robot, trial)
     for trial in first.values():
-        build_trial(dataclasses.replace(spec_for(cfg, trial, Path(".")), out=None))
+        build_trial(dataclasses.replace(spec_for(cfg, trial, Path(".")), out=None)).reset()
 
 
 def _notes(human: str) -> list[str]:

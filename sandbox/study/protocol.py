@@ -308,20 +308,30 @@ def _conditions(top: Table) -> tuple[Condition, ...]:
 
 
 def check_settings(study: Study) -> None:
-    """Build every condition's controller and config with its settings, so that a bad
-    setting fails before a participant starts; raises `StudyError` naming the key."""
+    """Build every condition's controller and config with its settings, and start each
+    controller in the study's scene, so that a bad setting or a controller that refuses the
+    scene fails before a participant starts; raises `StudyError` naming the key."""
+    import numpy as np
+
     from agents.config import apply_overrides
     from agents.registry import make_agent
     from agents.runner import LoopConfig
     from sandbox.world import WorldConfig
+    from scenes.loader import load_scene
 
+    scene = load_scene(study.scene)
+    start = study.starts[0] if study.starts else scene.start_names[0]
     for cond in (None, *(c.id for c in study.conditions)):
         ov = study.overrides_for(cond)
         where = "settings" if cond is None else f"conditions.{cond}.settings"
         try:
             apply_overrides(LoopConfig(), ov.get("loop"), "loop")
             apply_overrides(WorldConfig(), ov.get("world"), "world")
-            if cond is not None:
-                make_agent(study.condition(cond).robot, ov)
+            agent = make_agent(study.condition(cond).robot, ov) if cond is not None else None
         except ConfigError as exc:
             raise StudyError(f"{study.source}: {where}.{exc}") from None
+        try:
+            if agent is not None:
+                agent.reset(scene, start, np.random.default_rng(0))
+        except ConfigError as exc:  # the controller refuses this scene
+            raise StudyError(f"{study.source}: conditions.{cond}.robot: {exc}") from None

@@ -206,8 +206,10 @@ def write_video(track: ReplayTrack, path: str, size: tuple[int, int] = (1280, 80
     """Write the replay to `path` (.mp4 or .gif); returns the number of frames written."""
     suffix = Path(path).suffix.lower()
     folder = Path(path).parent
-    if not folder.is_dir():
-        raise ValueError(f"--video {path}: the folder {folder} does not exist")
+    try:  # missing folders are made, as for recordings and screenshots
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        raise ValueError(f"--video {path}: cannot make the folder {folder}") from None
     if suffix == ".gif":
         return _write_gif(track, path, size, fps or 12.0, speed, overlays)
     if suffix not in (".mp4", ".mkv", ".webm", ".mov"):
