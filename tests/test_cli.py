@@ -141,6 +141,8 @@ BAD = [
     (["rollout", "--config", "/no/such.toml"], "/no/such.toml: no such config file"),
     (["rollout", "--config", str(ROOT / "scenes")], "scenes: expected a TOML file of [section]"),
     (["scenes", "nope"], "nope: scene: expected a scene name"),
+    (["rollout", "--human", "committed"], "unknown person 'committed'; expected one of: commit"),
+    (["robot", "--driver", "fake", "--speed", "0"], "argument --speed: expected a positive"),
     (["frobnicate"], "argument COMMAND: invalid choice: 'frobnicate'"),
 ]
 

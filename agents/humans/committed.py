@@ -299,8 +299,9 @@ def make_committed(
 ) -> CommittedHuman:
     """Registry factory: `committed:left`, `committed:right` or `committed:random`."""
     if variant not in SIDES:
+        name = "committed" if variant is None else f"committed:{variant}"
         raise UnknownNameError(
-            f"unknown person 'committed:{variant}'; expected one of: "
+            f"unknown person {name!r}; expected one of: "
             + ", ".join(f"committed:{s}" for s in SIDES)
         )
     cfg = apply_overrides(CommittedConfig(), overrides.get("committed"), "committed")

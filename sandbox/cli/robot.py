@@ -47,7 +47,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--speed",
-        type=float,
+        type=positive_float,
         help="fake driver: run at this multiple of real time (default: as fast as possible)",
     )
     add_settings_arguments(p)
