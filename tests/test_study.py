@@ -107,3 +107,15 @@ def test_rollout_batch_on_two_jobs_prints_one_json_object_per_trial(tmp_path: Pa
     batch_11 = next(r for r in rows if r["seed"] == 11)
     a = (Path(batch_11["recording"]) / "ticks.jsonl").read_text()
     assert a == (Path(one["recording"]) / "ticks.jsonl").read_text()
+
+
+def test_a_plan_that_is_not_a_study_plan_is_one_line_on_resume(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "s"
+    assert main([*ARGS, "--out", str(out)]) == 0
+    capsys.readouterr()
+    for text in ("[]", '{"config": {"scene": "lab"}}', '{"broken'):
+        (out / "plan.json").write_text(text, encoding="utf-8")
+        assert main([*ARGS, "--out", str(out), "--resume"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and "plan.json: expected" in err
+        assert len(err.splitlines()) == 1, err

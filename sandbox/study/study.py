@@ -173,26 +173,32 @@ def read_plan(out: Path, cfg: StudyConfig | None) -> tuple[StudyConfig, list[Pla
         plan = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise StudyError(f"{out}: no plan.json to resume; run the study without --resume") from None
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise StudyError(f"{path}: expected JSON ({exc})") from None
-    c = plan["config"]
-    recorded = StudyConfig(
-        scene=c["scene"],
-        robots=tuple(c["robots"]),
-        participants=int(c["participants"]),
-        seed=int(c["seed"]),
-        human=c["human"],
-        starts=tuple(c["starts"]),
-        max_time=float(c["max_time"]),
-        overrides=c.get("overrides") or {},
-    )
+    try:
+        c = plan["config"]
+        recorded = StudyConfig(
+            scene=c["scene"],
+            robots=tuple(c["robots"]),
+            participants=int(c["participants"]),
+            seed=int(c["seed"]),
+            human=c["human"],
+            starts=tuple(c["starts"]),
+            max_time=float(c["max_time"]),
+            overrides=c.get("overrides") or {},
+        )
+        trials = [PlannedTrial(**{**t, "order": tuple(t["order"])}) for t in plan["trials"]]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise StudyError(
+            f"{path}: expected the plan a study writes (config and trials); it cannot be read "
+            f"({type(exc).__name__}: {exc}); run the study again in a new --out"
+        ) from None
     if cfg is not None and _config_json(cfg) != _config_json(recorded):
         diff = [k for k, v in _config_json(cfg).items() if _config_json(recorded)[k] != v]
         raise StudyError(
             f"{path}: the study was planned with other arguments ({', '.join(diff)} differ); "
             "resume with the same arguments or choose a new --out"
         )
-    trials = [PlannedTrial(**{**t, "order": tuple(t["order"])}) for t in plan["trials"]]
     return recorded, trials
 
 
