@@ -344,3 +344,32 @@ def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_start
     err = capsys.readouterr().err
     assert "two.toml: conditions.a.robot: icmpc: the reference profile" in err
     assert not out.exists()  # no session was created
+
+
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ("[]", "(document): expected a JSON object, got list"),
+        ("{}", "participant: expected the participant ID (the key is missing)"),
+        ('{"participant": "P1", "k": 0, "status": "x", "order": [], "conditions": {}, "plan": [],'
+         ' "trials": [5], "questionnaires": [], "events": []}',
+         "trials[0]: expected an object, got 5"),
+    ],
+)  # fmt: skip
+def test_a_session_file_of_another_shape_is_named_by_resume_and_analyze(
+    tmp_path: Path,
+    capsys,
+    text: str,
+    problem: str,  # type: ignore[no-untyped-def]
+) -> None:
+    short = tmp_path / "short.toml"
+    short.write_text('max_time = 0.5\n[practice]\nrounds = 0\n[conditions.a]\nrobot = "stop"\n')
+    out = tmp_path / "rec"
+    argv = ["pilot", "--study", str(short), "--participant", "P1", "--auto", "--out", str(out)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    session = out / "short" / "P1" / "session.json"
+    session.write_text(text, encoding="utf-8")
+    for command in ([*argv, "--resume"], ["analyze", str(out / "short")]):
+        assert main(command) == 2
+        assert capsys.readouterr().err == f"error: {session}: {problem}\n"

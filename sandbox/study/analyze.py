@@ -28,6 +28,7 @@ from agents.recording import RecordingError
 from sandbox.study import questionnaires as qn
 from sandbox.study import report, stats
 from sandbox.study.session import FINAL
+from sandbox.study.session_schema import session_shape_problem
 
 SUBSCALE_LABELS = {"warmth": "Warmth", "competence": "Competence",
                    "discomfort": "Discomfort", "fluency": "Fluency"}  # fmt: skip
@@ -41,9 +42,13 @@ def load_sessions(root: str | Path) -> list[tuple[Path, dict[str, Any]]]:
     out = []
     for path in sorted(root.glob("*/session.json")):
         try:
-            out.append((path.parent, json.loads(path.read_text(encoding="utf-8"))))
+            data = json.loads(path.read_text(encoding="utf-8"))
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise RecordingError(f"{path}: expected a session file in JSON ({exc})") from None
+        problem = session_shape_problem(data)
+        if problem:
+            raise RecordingError(f"{path}: {problem}")
+        out.append((path.parent, data))
     if not out:
         raise RecordingError(f"{root}: expected PARTICIPANT/session.json files; found none")
     return sorted(out, key=lambda s: s[1]["participant"])

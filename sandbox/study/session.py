@@ -26,6 +26,7 @@ from typing import Any
 
 from sandbox.study.protocol import Step, Study, parse_study, participant_number
 from sandbox.study.questionnaires import check_answer, item_order
+from sandbox.study.session_schema import session_shape_problem
 
 FORMAT = 1
 NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
@@ -130,6 +131,9 @@ class Session:
             data = json.loads(path.read_text(encoding="utf-8"))
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise SessionError(f"{path}: expected a session file in JSON ({exc})") from None
+        problem = session_shape_problem(data)
+        if problem:
+            raise SessionError(f"{path}: {problem}")
         copy = folder / "study.toml"
         try:
             text = copy.read_text(encoding="utf-8")
