@@ -8,47 +8,20 @@ are strings), are rebuilt from the number of obstacles.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import numpy as np
 
 from agents.recording import Recording, RecordingError
 from agents.types import HumanCommand, Observation, Outcome, RobotCommand, Tick
-from scenes.model import Obstacle, Scene, Start, Wall, Workspace
-
-
-def _pick(cls: type, d: dict[str, Any]) -> dict[str, Any]:
-    names = {f.name for f in dataclasses.fields(cls)}
-    return {k: v for k, v in d.items() if k in names}
-
-
-def _tuples(v: Any) -> Any:
-    return tuple(_tuples(x) for x in v) if isinstance(v, list) else v
+from sandbox.study.recorded import scene_of
+from scenes.model import Scene
 
 
 def scene_from_meta(meta: dict[str, Any]) -> Scene:
-    """The `Scene` stored in a recording's meta.json (`asdict(scene)`)."""
-    d = meta.get("scene")
-    if not isinstance(d, dict):
-        raise RecordingError("meta.json: scene: expected the recorded scene as a table")
-    try:
-        fields = {k: _tuples(v) for k, v in _pick(Scene, d).items()}
-        fields["workspace"] = Workspace(**_pick(Workspace, d["workspace"]))
-        fields["obstacles"] = tuple(
-            Obstacle(**{k: _tuples(v) for k, v in _pick(Obstacle, o).items()})
-            for o in d.get("obstacles", [])
-        )
-        fields["starts"] = tuple(
-            Start(**{k: _tuples(v) for k, v in _pick(Start, s).items()})
-            for s in d.get("starts", [])
-        )
-        fields["walls"] = tuple(
-            Wall(**{k: _tuples(v) for k, v in _pick(Wall, w).items()}) for w in d.get("walls", [])
-        )
-        return Scene(**fields)
-    except (KeyError, TypeError) as exc:
-        raise RecordingError(f"meta.json: scene: expected a scene as recorded ({exc})") from None
+    """The `Scene` stored in a recording's meta.json (`asdict(scene)`); RecordingError names
+    what is wrong with it."""
+    return scene_of(meta, "meta.json")
 
 
 def _strategy_labels(m: int) -> tuple[str, ...]:
@@ -67,7 +40,8 @@ class ReplayTrack:
         self.scene = scene_from_meta(rec.meta)
         self.t = rec.t
         self.n = len(rec.t)
-        robot = rec.meta.get("robot", {})
+        robot = rec.meta.get("robot")
+        robot = robot if isinstance(robot, dict) else {}  # only a label for the banner
         self.robot = str(robot.get("spec", robot.get("name", "?")))
         cfg = robot.get("config") or {}
         self.profile = cfg.get("profile") if isinstance(cfg, dict) else None

@@ -91,3 +91,34 @@ def test_a_broken_or_empty_recording_is_one_line_for_check_replay_and_the_replay
     rc = main(["rollout", "--human", f"replay:{empty}", "--out", str(tmp_path / "out")])
     assert rc == 2 and "at least one tick of the person's commands" in capsys.readouterr().err
     assert not (tmp_path / "x.gif").exists()
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda m: m.update(robot=5), "expected robot.spec, start, seed and loop as recorded"),
+        (lambda m: m.pop("seed"), "expected robot.spec, start, seed and loop as recorded"),
+        (lambda m: m["scene"].update(goal=5), "scene: expected a recorded scene"),
+        (lambda m: m["scene"].update(obstacles=[{"kind": "box"}]), "scene: expected a recorded"),
+    ],
+)
+def test_a_meta_json_of_another_shape_is_one_line_for_check_and_replay(
+    recordings_dir: Path,
+    tmp_path: Path,
+    capsys,
+    edit,
+    message,  # type: ignore[no-untyped-def]
+) -> None:
+    run = record(recordings_dir, "straight", "committed:left", seconds=1.0)
+    meta = json.loads((run / "meta.json").read_text())
+    edit(meta)
+    (run / "meta.json").write_text(json.dumps(meta))
+    assert main(["check", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and message in err, err
+    code = main(["replay", str(run), "--video", str(tmp_path / "x.gif"), "--fps", "1"])
+    err = capsys.readouterr().err
+    if "scene" in message:  # the replay needs the scene; the robot's spec is only a label there
+        assert code == 2 and message in err and err.count("\n") == 1, err
+    else:
+        assert code == 0

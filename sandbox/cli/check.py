@@ -30,7 +30,8 @@ def run(args: argparse.Namespace) -> int:
     out_dir = keep or tempfile.mkdtemp(prefix="check_")
     try:
         new = resimulate(run_dir, out_dir)
-        columns = (meta.get("columns") or {}).get("obs")
+        columns = meta.get("columns")
+        columns = columns.get("obs") if isinstance(columns, dict) else None
         n, mismatch = compare_runs(run_dir, new, columns)
     finally:
         if not keep:

@@ -105,8 +105,10 @@ def resimulate(run_dir: str | Path, out: str | Path) -> Path:
         start, seed = meta["start"], int(meta["seed"])
         loop = dict(meta["loop"])
     except (KeyError, TypeError, ValueError) as exc:
+        what = f"missing {exc}" if isinstance(exc, KeyError) else str(exc)
         raise RecordingError(
-            f"{run_dir / 'meta.json'}: expected {exc} (robot.spec, start, seed, loop)"
+            f"{run_dir / 'meta.json'}: expected robot.spec, start, seed and loop as recorded "
+            f"({what})"
         ) from None
     scene = scene_of(meta, str(run_dir / "meta.json"))
     overrides = {s: dict(t) for s, t in (meta.get("overrides") or {}).items()}

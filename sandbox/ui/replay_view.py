@@ -9,6 +9,7 @@ import shutil
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pygame
@@ -57,7 +58,7 @@ class ReplayPainter:
             title=f"replay: {tr.robot}",
             subtitle=f"{tr.rec.path.name}",
             status=status,
-            person=str(tr.rec.meta.get("human", {}).get("spec", "?")),
+            person=_spec_label(tr.rec.meta.get("human")),
             tuning=[
                 (k.label, k.text(float(tick.info[f"tune_{k.field}"])), False)
                 for k in KNOBS
@@ -271,3 +272,8 @@ def _write_ffmpeg(track: ReplayTrack, path: str, size: tuple[int, int], fps: flo
     if code != 0:
         raise RuntimeError(f"ffmpeg failed writing {path}: {err.strip()[:300]}")
     return n
+
+
+def _spec_label(entry: Any) -> str:
+    """The `spec` of a recorded robot or person entry for a banner, or "?"."""
+    return str(entry.get("spec", "?")) if isinstance(entry, dict) else "?"
