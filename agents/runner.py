@@ -77,6 +77,11 @@ class EpisodeResult:
     wall_time_s: float
     recording: str | None = None
     plan_ms: list[float] = field(default_factory=list)
+    faults: dict[str, tuple[int, str]] = field(default_factory=dict)  # kind -> (ticks, first)
+
+
+# events a summary counts: the controller failed, or the safety layer stopped the robot
+FAULT_KINDS = ("agent_error", "agent_nan", "plan_overrun", "safety_stop")
 
 
 def episode_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
@@ -132,6 +137,7 @@ class EpisodeRunner:
         self._decision = Decision(STOP, {})
         self._wall0 = 0.0
         self.plan_ms: list[float] = []
+        self.faults: dict[str, tuple[int, str]] = {}  # kind -> (events, the first's cause)
 
     @property
     def done(self) -> bool:
@@ -151,6 +157,7 @@ class EpisodeRunner:
         self._start_events = list(self._info.get("events", ()))
         self._decision = Decision(STOP, {})
         self.plan_ms = []
+        self.faults = {}
         self._wall0 = time.perf_counter()
         if self.recorder is not None:
             self.recorder.open(self.meta)
@@ -221,6 +228,10 @@ class EpisodeRunner:
         return tick
 
     def _write(self, tick: Tick) -> None:
+        for e in tick.events:
+            if e.kind in FAULT_KINDS:
+                n, first = self.faults.get(e.kind, (0, e.cause))
+                self.faults[e.kind] = (n + 1, first)
         if self.recorder is not None:
             self.recorder.write(tick)
 
@@ -285,4 +296,5 @@ class EpisodeRunner:
             time.perf_counter() - self._wall0,
             str(rec) if rec else None,
             list(self.plan_ms),
+            dict(self.faults),
         )

@@ -373,3 +373,15 @@ def test_a_session_file_of_another_shape_is_named_by_resume_and_analyze(
     for command in ([*argv, "--resume"], ["analyze", str(out / "short")]):
         assert main(command) == 2
         assert capsys.readouterr().err == f"error: {session}: {problem}\n"
+
+
+def test_the_rollout_summary_names_what_stopped_the_robot() -> None:
+    from sandbox.cli.rollout import describe
+
+    s = {"outcome": "timeout", "cause": "no outcome within 1 s", "scene": "lab", "start": "side",
+         "robot": "icmpc", "human": "committed:left", "seed": 0, "ticks": 60, "sim_time_s": 1.0,
+         "wall_time_s": 0.1, "recording": None}  # fmt: skip
+    s["faults"] = {"agent_error": {"events": 15, "first": "MemoryError: Unable to allocate"}}
+    lines = describe(s, 1.0).splitlines()
+    assert lines[2] == "  agent_error: 15 event(s), the first: MemoryError: Unable to allocate"
+    assert lines[-1] == "  recording: none"

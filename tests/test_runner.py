@@ -107,6 +107,8 @@ def test_agent_exception_stops_the_robot_and_the_trial_goes_on() -> None:
     assert driver.cmds[4:8] == [STOP] * 4  # the failed plan's ticks
     assert driver.cmds[8].v == pytest.approx(0.03)  # the next plan drives again
     assert len(agent.seen) == 5
+    # the result counts the failure for the summary, with the first cause
+    assert result.faults == {"agent_error": (1, "ZeroDivisionError: bad plan")}
 
 
 @pytest.mark.parametrize(

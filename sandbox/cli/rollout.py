@@ -55,17 +55,22 @@ def summary(result: EpisodeResult, spec: TrialSpec) -> dict[str, Any]:
         "wall_time_s": result.wall_time_s,
         "ticks": result.ticks,
         "recording": result.recording,
+        "faults": {k: {"events": n, "first": first} for k, (n, first) in result.faults.items()},
     }
 
 
 def describe(s: dict[str, Any], t: float) -> str:
     """The summary as two or three readable lines."""
     speed = s["sim_time_s"] / max(s["wall_time_s"], 1e-9)
+    faults = "".join(
+        f"  {kind}: {f['events']} event(s), the first: {f['first'][:120]}\n"
+        for kind, f in s.get("faults", {}).items()
+    )
     return (
         f"{s['outcome']} at {t:.2f} s: {s['cause']}\n"
         f"  {s['scene']}/{s['start']}, robot {s['robot']}, person {s['human']}, seed {s['seed']}: "
         f"{s['ticks']} ticks in {s['wall_time_s']:.2f} s ({speed:.0f}x real time)\n"
-        f"  recording: {s['recording'] or 'none'}"
+        f"{faults}  recording: {s['recording'] or 'none'}"
     )
 
 
