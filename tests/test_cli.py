@@ -385,3 +385,14 @@ def test_the_rollout_summary_names_what_stopped_the_robot() -> None:
     lines = describe(s, 1.0).splitlines()
     assert lines[2] == "  agent_error: 15 event(s), the first: MemoryError: Unable to allocate"
     assert lines[-1] == "  recording: none"
+
+
+def test_motion_capture_that_does_not_answer_is_one_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    pytest.importorskip("natnet")
+    argv = ["rollout", "--human", "tracked:natnet://127.0.0.1:1510", "--set",
+            "mocap.ready_timeout=0.3", "--max-time", "1", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: natnet://127.0.0.1:1510: no NatNet server answered") and (
+        err.count("\n") == 1
+    ), err

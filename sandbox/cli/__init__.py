@@ -14,6 +14,7 @@ import sys
 from agents.config import ConfigError
 from agents.recording import RecordingError
 from agents.registry import UnknownNameError
+from agents.stretch.mocap import MocapError
 from scenes.loader import SceneError
 
 COMMANDS: dict[str, str] = {
@@ -28,7 +29,8 @@ COMMANDS: dict[str, str] = {
     "analyze": "sandbox.cli.analyze",
     "robot": "sandbox.cli.robot",
 }
-USER_ERRORS = (SceneError, ConfigError, UnknownNameError, RecordingError)
+# bad input, and motion capture that cannot be reached (a tracked person): one line, exit 2
+USER_ERRORS = (SceneError, ConfigError, UnknownNameError, RecordingError, MocapError)
 
 
 class UsageError(ValueError):
