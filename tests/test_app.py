@@ -302,3 +302,28 @@ def test_the_tour_turns_pages_and_hands_over_the_controls(tmp_path: Path) -> Non
         assert human_xy(app)[1] < here[1] - 0.1
     finally:
         app.close()
+
+
+MONKEY_KEYS = [pygame.K_w, pygame.K_a, pygame.K_s, pygame.K_d, pygame.K_UP, pygame.K_LEFT,
+               pygame.K_1, pygame.K_2, pygame.K_3, pygame.K_4, pygame.K_t, pygame.K_PLUS,
+               pygame.K_MINUS, pygame.K_c, pygame.K_n, pygame.K_r, pygame.K_SPACE, pygame.K_PERIOD,
+               pygame.K_z, pygame.K_h, pygame.K_TAB, pygame.K_F1, pygame.K_i, pygame.K_j,
+               pygame.K_RETURN, pygame.K_BACKSPACE, pygame.K_0, pygame.K_9]  # fmt: skip
+
+
+@pytest.mark.parametrize(("scene", "robot"), [("lab", "icmpc"), ("two_obstacles", "icmpc:paper")])
+def test_random_keys_and_clicks_never_break_the_app(app_factory, scene: str, robot: str) -> None:  # type: ignore[no-untyped-def]
+    import random
+
+    rnd = random.Random(7)
+    app = app_factory(scene=scene, robot=robot)
+    for _ in range(300):  # every key the app knows, pressed and released at random, with the mouse
+        for _ in range(rnd.randint(0, 3)):
+            kind = rnd.choice([pygame.KEYDOWN, pygame.KEYUP])
+            pygame.event.post(pygame.event.Event(kind, key=rnd.choice(MONKEY_KEYS), mod=0))
+        if rnd.random() < 0.05:
+            pos = (rnd.randint(0, 1279), rnd.randint(0, 799))
+            pygame.event.post(pygame.event.Event(pygame.MOUSEBUTTONDOWN, button=1, pos=pos))
+            pygame.event.post(pygame.event.Event(pygame.MOUSEWHEEL, x=0, y=1, flipped=False))
+        assert app.frame()
+    assert app.live.tick is not None  # still running a trial
