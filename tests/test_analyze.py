@@ -156,3 +156,24 @@ def test_analyze_refuses_a_folder_without_sessions(
 ) -> None:
     assert main(["analyze", str(tmp_path)]) == 2
     assert "session.json files; found none" in capsys.readouterr().err
+
+
+def test_a_pilot_stopped_before_its_second_condition_is_still_analysed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # one participant, stopped after one trial: the other condition has no trial at all
+    study = parse_study(STUDY, "studies/short.toml", "short")
+    s = Session.create(tmp_path, study, "P01", auto=True)
+    step = s.next_step()
+    while step is not None and step.phase != "main":  # skip the practice
+        run_to_end(s, *start_trial(s, step, human_spec="committed:left"))
+        step = s.next_step()
+    assert step is not None
+    run_to_end(s, *start_trial(s, step, human_spec="committed:left"))
+    s.finish("stopped")
+    assert main(["analyze", str(tmp_path / "short")]) == 0
+    conds = json.loads((tmp_path / "short" / "summary.json").read_text())["conditions"]
+    empty = [name for name, c in conds.items() if c["trials"] == 0]
+    assert len(empty) == 1
+    assert "| – (0/0) |" in (tmp_path / "short" / "report.md").read_text()
+    assert (tmp_path / "short" / "trajectories.png").stat().st_size > 5000

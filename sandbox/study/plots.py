@@ -76,14 +76,20 @@ def trajectory_density(
     ye = np.arange(ws.y_min, ws.y_max + CELL_M, CELL_M)
     names = list(paths)
     fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names) + 0.8, 5.6), squeeze=False)
-    for ax, name in zip(axes[0], names, strict=True):
+    hists, counts = {}, {}
+    for name in names:
         pts = [p for p in paths[name] if len(p)]
         xy = np.concatenate(pts) if pts else np.zeros((0, 2))
         hist, _, _ = np.histogram2d(xy[:, 0], xy[:, 1], bins=(xe, ye))
-        hist = np.where(hist > 0, hist, np.nan)
-        mesh = ax.pcolormesh(xe, ye, hist.T, cmap="magma_r", norm=LogNorm(), shading="flat")
+        hists[name], counts[name] = np.where(hist > 0, hist, np.nan), len(pts)
+    # one colour scale for every panel, so that the conditions compare; a condition without a
+    # trial (a pilot stopped early) is an empty panel, not an error
+    peak = max((float(np.nanmax(h)) for h in hists.values() if np.isfinite(h).any()), default=1.0)
+    norm = LogNorm(vmin=1.0, vmax=max(peak, 2.0))
+    for ax, name in zip(axes[0], names, strict=True):
+        mesh = ax.pcolormesh(xe, ye, hists[name].T, cmap="magma_r", norm=norm, shading="flat")
         _draw_scene(ax, scene)
-        ax.set_title(f"{name} ({len(pts)} trials)")
+        ax.set_title(f"{name} ({counts[name]} trials)")
         fig.colorbar(mesh, ax=ax, shrink=0.6, label="samples per cell")
     axes[0][0].set_ylabel("y (m)")
     fig.suptitle("Stick-centre positions over all trials")

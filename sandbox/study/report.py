@@ -195,7 +195,11 @@ def table_md(summary: dict[str, Any]) -> list[str]:
     lines.append(
         "| Success rate (%) ↑ | "
         + " | ".join(
-            f"{100 * c['success_rate']:.1f} ({c['successes']}/{c['trials']})"
+            (
+                f"{100 * c['success_rate']:.1f} ({c['successes']}/{c['trials']})"
+                if c["success_rate"] is not None
+                else f"– (0/{c['trials']})"
+            )
             for c in conds.values()
         )
         + " |"
