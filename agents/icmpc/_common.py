@@ -91,14 +91,14 @@ def entropy_bits(P: ArrayLike) -> FloatArray:
     p = np.atleast_2d(np.asarray(P, dtype=np.float64))
     safe = np.where(p > 0.0, p, 1.0)
     h: FloatArray = (-(p * np.log(safe))).sum(axis=-1) * RECIP_LN_2
-    return np.maximum(h, 0.0)
+    return np.clip(h, 0.0, math.log2(p.shape[-1]))  # rounding can pass log2(n) by an ulp
 
 
 def binary_entropy_bits(p: FloatArray) -> FloatArray:
     """Entropy in bits of a two-class distribution `(p, 1 - p)`, elementwise."""
     q = 1.0 - p
     h = -(p * np.log(np.where(p > 0.0, p, 1.0)) + q * np.log(np.where(q > 0.0, q, 1.0)))
-    out: FloatArray = np.maximum(h * RECIP_LN_2, 0.0)
+    out: FloatArray = np.clip(h * RECIP_LN_2, 0.0, 1.0)  # rounding can pass 1 bit by an ulp
     return out
 
 
