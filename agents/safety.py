@@ -24,7 +24,7 @@ decision is replaced by a zero command until the next plan.
 The geofence watches the base centre and both stick ends. Once one of them is closer to the
 workspace edge than its margin (`geofence_margin` for the stick, `base_margin` for the base),
 or past the edge, only commands that do not carry it further out pass: the points are
-predicted `GEOFENCE_LOOKAHEAD` s ahead under the command, with the wrist held. The robot stops
+predicted 0.1 s ahead under the command, with the wrist held (`agents.geofence`). The robot stops
 moving outward, but it can still turn and drive back in; a robot that never reverses would
 otherwise be frozen at the edge for good. A command refused only by the geofence keeps its
 turn: if turning in place at its omega carries nothing further out, the robot turns in place
@@ -41,7 +41,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from agents.geometry import stick_pose_scalar
+from agents.geofence import geofence
 from agents.types import STOP, Event, Observation, RobotCommand
 
 if TYPE_CHECKING:
@@ -49,7 +49,6 @@ if TYPE_CHECKING:
 
 OVERRUN_MODES = ("record", "enforce", "ignore")
 DECISION_FAULTS = ("agent_error", "agent_nan", "plan_overrun")
-GEOFENCE_LOOKAHEAD = 0.1  # s, how far ahead the geofence predicts where a command goes
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,19 +103,6 @@ class SafetyConfig:
             raise ValueError(
                 f"overrun: expected one of {', '.join(OVERRUN_MODES)}, got {self.overrun!r}"
             )
-
-
-def _arc(tf_map_robot: tuple[float, float, float], cmd: RobotCommand) -> tuple[float, float, float]:
-    """The base pose `GEOFENCE_LOOKAHEAD` s ahead under `cmd` (exact unicycle arc)."""
-    x, y, th = tf_map_robot
-    v = cmd.v if math.isfinite(cmd.v) else 0.0
-    w = cmd.omega if math.isfinite(cmd.omega) else 0.0
-    dt = GEOFENCE_LOOKAHEAD
-    if abs(w) < 1e-9:
-        return (x + v * dt * math.cos(th), y + v * dt * math.sin(th), th)
-    r = v / w
-    th2 = th + w * dt
-    return (x + r * (math.sin(th2) - math.sin(th)), y - r * (math.cos(th2) - math.cos(th)), th2)
 
 
 def _finite(*values: float) -> bool:
@@ -214,7 +200,7 @@ class SafetyLayer:
         if not (math.isfinite(cmd.omega) and abs(cmd.omega) > 1e-3):
             return None
         turn = RobotCommand(0.0, cmd.omega)
-        return turn if self._geofence(obs, turn) is None else None
+        return turn if self._fence(obs, turn) is None else None
 
     # -- internals ---------------------------------------------------------------------------
     def _reasons(
@@ -241,7 +227,7 @@ class SafetyLayer:
             )
         if info.get("runstop"):
             reasons["runstop"] = "the robot's runstop is pressed"
-        fence = self._geofence(obs, cmd) if "bad_observation" not in reasons else None
+        fence = self._fence(obs, cmd) if "bad_observation" not in reasons else None
         if fence:
             reasons["geofence"] = fence
         if self._operator is not None:
@@ -270,43 +256,11 @@ class SafetyLayer:
                 faults["plan_overrun"] = text
         return faults
 
-    def _fence_points(self, tf_map_robot: tuple[float, float, float], wrist_yaw: float) -> tuple:
-        """(name, x, y, margin) of the base centre and both stick ends for a base pose."""
-        scene = self._scene
-        assert scene is not None
-        ox, oy, oth = stick_pose_scalar(tf_map_robot, scene.wrist_xy, wrist_yaw, scene.stick_length)
-        half = 0.5 * scene.stick_length
-        dx, dy = -half * math.sin(oth), half * math.cos(oth)  # stick axis, wrist end at +
-        m_stick = self.config.geofence_margin
-        return (
-            ("base", tf_map_robot[0], tf_map_robot[1], self.config.base_margin),
-            ("stick wrist end", ox + dx, oy + dy, m_stick),
-            ("stick hand end", ox - dx, oy - dy, m_stick),
-        )
-
-    def _geofence(self, obs: Observation, cmd: RobotCommand) -> str | None:
-        scene = self._scene
-        if scene is None:
+    def _fence(self, obs: Observation, cmd: RobotCommand) -> str | None:
+        if self._scene is None:
             return None
-        ws = scene.workspace
-
-        def depth(x: float, y: float) -> float:
-            return min(x - ws.x_min, ws.x_max - x, y - ws.y_min, ws.y_max - y)
-
-        now = self._fence_points(obs.tf_map_robot, obs.wrist_yaw)
-        ahead = None
-        for k, (what, x, y, m) in enumerate(now):
-            inside = depth(x, y)
-            if inside >= m:
-                continue
-            if ahead is None:
-                ahead = self._fence_points(_arc(obs.tf_map_robot, cmd), obs.wrist_yaw)
-            if depth(ahead[k][1], ahead[k][2]) < inside - 1e-9:
-                where = f"{what} at ({x:.2f}, {y:.2f}) m is"
-                if inside < 0.0:
-                    return f"{where} {-inside:.2f} m outside the workspace, moving further out"
-                return f"{where} {inside:.2f} m inside the workspace (margin {m:.2f} m), moving out"
-        return None
+        cfg = self.config
+        return geofence(self._scene, obs, cmd, cfg.base_margin, cfg.geofence_margin)
 
     def _bound(self, cmd: RobotCommand) -> RobotCommand:
         """Clamp, scale for the wheels keeping curvature, then limit the change."""

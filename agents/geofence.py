@@ -1,0 +1,77 @@
+"""The geofence's geometry: which points of the team it watches, and whether a command carries
+one of them further out of the workspace. `agents.safety.SafetyLayer` uses it.
+
+The watched points are the base centre and both stick ends, each with its own margin. A point
+inside by at least its margin is free; one nearer the edge (or past it) may only move inward:
+the points are predicted `GEOFENCE_LOOKAHEAD` s ahead under the command along the exact unicycle
+arc, with the wrist yaw held. Map frame, SI units.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from agents.geometry import stick_pose_scalar
+from agents.types import Observation, RobotCommand
+
+if TYPE_CHECKING:
+    from scenes.model import Scene
+
+__all__ = ["GEOFENCE_LOOKAHEAD", "arc", "fence_points", "geofence"]
+
+GEOFENCE_LOOKAHEAD = 0.1  # s, how far ahead the geofence predicts where a command goes
+Pose = tuple[float, float, float]
+
+
+def arc(tf_map_robot: Pose, cmd: RobotCommand, dt: float = GEOFENCE_LOOKAHEAD) -> Pose:
+    """The base pose `dt` s ahead under `cmd` (exact unicycle arc; non-finite parts count 0)."""
+    x, y, th = tf_map_robot
+    v = cmd.v if math.isfinite(cmd.v) else 0.0
+    w = cmd.omega if math.isfinite(cmd.omega) else 0.0
+    if abs(w) < 1e-9:
+        return (x + v * dt * math.cos(th), y + v * dt * math.sin(th), th)
+    r = v / w
+    th2 = th + w * dt
+    return (x + r * (math.sin(th2) - math.sin(th)), y - r * (math.cos(th2) - math.cos(th)), th2)
+
+
+def fence_points(
+    scene: Scene, tf_map_robot: Pose, wrist_yaw: float, base_margin: float, stick_margin: float
+) -> tuple[tuple[str, float, float, float], ...]:
+    """(name, x m, y m, margin m) of the base centre and both stick ends for a base pose."""
+    ox, oy, oth = stick_pose_scalar(tf_map_robot, scene.wrist_xy, wrist_yaw, scene.stick_length)
+    half = 0.5 * scene.stick_length
+    dx, dy = -half * math.sin(oth), half * math.cos(oth)  # stick axis, wrist end at +
+    return (
+        ("base", tf_map_robot[0], tf_map_robot[1], base_margin),
+        ("stick wrist end", ox + dx, oy + dy, stick_margin),
+        ("stick hand end", ox - dx, oy - dy, stick_margin),
+    )
+
+
+def geofence(
+    scene: Scene, obs: Observation, cmd: RobotCommand, base_margin: float, stick_margin: float
+) -> str | None:
+    """Why `cmd` may not be sent (a watched point near or past the edge moving further out),
+    or None when it may."""
+    ws = scene.workspace
+
+    def depth(x: float, y: float) -> float:
+        return min(x - ws.x_min, ws.x_max - x, y - ws.y_min, ws.y_max - y)
+
+    now = fence_points(scene, obs.tf_map_robot, obs.wrist_yaw, base_margin, stick_margin)
+    ahead = None
+    for k, (what, x, y, m) in enumerate(now):
+        inside = depth(x, y)
+        if inside >= m:
+            continue
+        if ahead is None:
+            ahead = fence_points(scene, arc(obs.tf_map_robot, cmd), obs.wrist_yaw, base_margin,
+                                 stick_margin)  # fmt: skip
+        if depth(ahead[k][1], ahead[k][2]) < inside - 1e-9:
+            where = f"{what} at ({x:.2f}, {y:.2f}) m is"
+            if inside < 0.0:
+                return f"{where} {-inside:.2f} m outside the workspace, moving further out"
+            return f"{where} {inside:.2f} m inside the workspace (margin {m:.2f} m), moving out"
+    return None
