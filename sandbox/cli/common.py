@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -33,39 +34,24 @@ def positive_float(text: str) -> float:
     return value
 
 
-def positive_int(text: str) -> int:
-    """An argparse type: a whole number >= 1."""
-    try:
-        value = int(text, 10)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
+def whole_number(low: int, expected: str) -> Callable[[str], int]:
+    """An argparse type: a whole number >= `low`; `expected` is what the error says is wanted."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text, 10)
+        except ValueError:
+            value = low - 1
+        if value < low:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
+        return value
+
+    return parse
 
 
-def jobs(text: str) -> int:
-    """An argparse type: a number of worker processes, >= 0 (0: one per core)."""
-    try:
-        value = int(text, 10)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(
-            f"expected a number of worker processes >= 1 (0: one per core), got {text!r}"
-        )
-    return value
-
-
-def seed(text: str) -> int:
-    """An argparse type: a non-negative integer seed."""
-    try:
-        value = int(text, 10)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return value
+positive_int = whole_number(1, "a whole number >= 1")
+jobs = whole_number(0, "a number of worker processes >= 1 (0: one per core)")
+seed = whole_number(0, "a non-negative integer")
 
 
 def add_trial_arguments(p: argparse.ArgumentParser, *, robot: str, human: str) -> None:
