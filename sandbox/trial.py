@@ -6,7 +6,7 @@ trial is configured and recorded the same way wherever it runs.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from datetime import datetime
 from typing import Any
 
@@ -107,3 +107,14 @@ def build_trial(
         )  # fmt: skip
     except ValueError as exc:  # rates that do not fit together: a setting, not a bug
         raise ConfigError(f"loop.{exc}") from None
+
+
+def check_trial_starts(spec: TrialSpec) -> None:
+    """Build and start the trial of `spec` without recording it, then release it, so that a
+    bad setting or a controller that refuses the scene (raised only when it is reset in the
+    scene) is one error before a batch or a study begins instead of one per trial."""
+    runner = build_trial(replace(spec, out=None))
+    try:
+        runner.reset()
+    finally:
+        runner.driver.close()

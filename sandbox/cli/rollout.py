@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import sys
 from typing import TYPE_CHECKING, Any
@@ -76,7 +75,7 @@ def describe(s: dict[str, Any], t: float) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the trial and print its summary; Ctrl-C ends it as `aborted`, recording kept."""
-    from sandbox.trial import TrialSpec, build_trial
+    from sandbox.trial import TrialSpec, build_trial, check_trial_starts
 
     spec = TrialSpec(
         scene=args.scene,
@@ -95,8 +94,7 @@ def run(args: argparse.Namespace) -> int:
 
         if args.trials < 1:
             raise UsageError(f"--trials: expected at least 1, got {args.trials}")
-        # start the first trial here: a robot that refuses the scene is one line, not N errors
-        build_trial(dataclasses.replace(spec, out=None)).reset()
+        check_trial_starts(spec)
         return run_rollout_batch(spec, args.trials, args.jobs or default_jobs(), args.json)
     runner = build_trial(spec)
     try:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -116,14 +115,14 @@ def _check_trial(cfg: StudyConfig) -> None:
     refuses the scene (the reference profile with two obstacles) is one line and exit code 2,
     not an error recorded in every trial."""
     from sandbox.study.study import PlannedTrial, plan_trials, spec_for
-    from sandbox.trial import build_trial
+    from sandbox.trial import check_trial_starts
     from scenes.loader import load_scene
 
     first: dict[str, PlannedTrial] = {}
     for trial in plan_trials(cfg, cfg.starts or load_scene(cfg.scene).start_names):
         first.setdefault(trial.robot, trial)
     for trial in first.values():
-        build_trial(dataclasses.replace(spec_for(cfg, trial, Path(".")), out=None)).reset()
+        check_trial_starts(spec_for(cfg, trial, Path(".")))
 
 
 def _notes(human: str) -> list[str]:
