@@ -30,6 +30,11 @@ def _strategy_labels(m: int) -> tuple[str, ...]:
     return tuple(winding.strategy_label(s) for s in winding.strategies(m))
 
 
+def _entry(value: Any) -> dict[str, Any]:
+    """A robot or person entry of meta.json as a dict (an empty one when it is not a table)."""
+    return value if isinstance(value, dict) else {}
+
+
 class ReplayTrack:
     """Random access to the ticks of a recording."""
 
@@ -40,9 +45,11 @@ class ReplayTrack:
         self.scene = scene_from_meta(rec.meta)
         self.t = rec.t
         self.n = len(rec.t)
-        robot = rec.meta.get("robot")
-        robot = robot if isinstance(robot, dict) else {}  # only a label for the banner
+        robot = _entry(rec.meta.get("robot"))
+        human = _entry(rec.meta.get("human"))
+        # labels for the banner only: a recording whose entries are odd still replays
         self.robot = str(robot.get("spec", robot.get("name", "?")))
+        self.person = str(human.get("spec", "?"))
         cfg = robot.get("config") or {}
         self.profile = cfg.get("profile") if isinstance(cfg, dict) else None
         self.plan_dt = float(cfg.get("dt", 0.25)) if isinstance(cfg, dict) else 0.25

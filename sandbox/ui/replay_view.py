@@ -9,7 +9,6 @@ import shutil
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pygame
@@ -58,7 +57,7 @@ class ReplayPainter:
             title=f"replay: {tr.robot}",
             subtitle=f"{tr.rec.path.name}",
             status=status,
-            person=_spec_label(tr.rec.meta.get("human")),
+            person=tr.person,
             tuning=[
                 (k.label, k.text(float(tick.info[f"tune_{k.field}"])), False)
                 for k in KNOBS
@@ -272,8 +271,3 @@ def _write_ffmpeg(track: ReplayTrack, path: str, size: tuple[int, int], fps: flo
     if code != 0:
         raise RuntimeError(f"ffmpeg failed writing {path}: {err.strip()[:300]}")
     return n
-
-
-def _spec_label(entry: Any) -> str:
-    """The `spec` of a recorded robot or person entry for a banner, or "?"."""
-    return str(entry.get("spec", "?")) if isinstance(entry, dict) else "?"
