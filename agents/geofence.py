@@ -67,8 +67,9 @@ def geofence(
         if inside >= m:
             continue
         if ahead is None:
-            ahead = fence_points(scene, arc(obs.tf_map_robot, cmd), obs.wrist_yaw, base_margin,
-                                 stick_margin)  # fmt: skip
+            ahead = fence_points(
+                scene, arc(obs.tf_map_robot, cmd), obs.wrist_yaw, base_margin, stick_margin
+            )
         if depth(ahead[k][1], ahead[k][2]) < inside - 1e-9:
             where = f"{what} at ({x:.2f}, {y:.2f}) m is"
             if inside < 0.0:

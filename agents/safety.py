@@ -173,8 +173,13 @@ class SafetyLayer:
         turn = self._fence_turn(obs, cmd) if list(reasons) == ["geofence"] else None
         if turn is not None:
             if not self._turning:
-                events.append(Event(obs.t, "geofence_turn", f"{reasons['geofence']}: turning "
-                                    f"in place at {cmd.omega:+.2f} rad/s"))  # fmt: skip
+                events.append(
+                    Event(
+                        obs.t,
+                        "geofence_turn",
+                        f"{reasons['geofence']}: turning in place at {cmd.omega:+.2f} rad/s",
+                    )
+                )
             reasons = {}
         self._turning = turn is not None
         started = [r for r in reasons if r not in self.active]

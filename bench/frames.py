@@ -51,10 +51,14 @@ def main(argv: list[str] | None = None) -> int:
     section = args.robot.split(":")[0]
     with tempfile.TemporaryDirectory() as tmp:
         opts = AppOptions(
-            robot=args.robot, human=args.human, record=tmp, size=(w, h), pace=False,
+            robot=args.robot,
+            human=args.human,
+            record=tmp,
+            size=(w, h),
+            pace=False,
             overrides={section: {"samples": str(args.samples)}},
             overlays=Overlays(belief=True, planner=True, model=0, tuning=True),
-        )  # fmt: skip
+        )
         app = App(opts)
         clock = pygame.time.Clock()
         work, period, plans = [], [], 0
@@ -80,15 +84,21 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  load average {load:.2f} on {os.cpu_count()} cores (others' work adds noise)")
     print(f"  {len(wk)} frames, {plans} with a plan")
     over = np.mean(wk > BUDGET_MS)
-    print(f"  work per frame: median {np.median(wk):.2f} ms, p99 {np.percentile(wk, 99):.2f} ms, "
-          f"max {wk.max():.2f} ms; over {BUDGET_MS:.1f} ms: {over:.1%}")  # fmt: skip
+    print(
+        f"  work per frame: median {np.median(wk):.2f} ms, p99 {np.percentile(wk, 99):.2f} ms, "
+        f"max {wk.max():.2f} ms; over {BUDGET_MS:.1f} ms: {over:.1%}"
+    )
     cp = np.asarray(cpu)
-    print(f"  CPU time per frame (this thread; what the loop needs without competition): "
-          f"median {np.median(cp):.2f} ms, p99 {np.percentile(cp, 99):.2f} ms")  # fmt: skip
+    print(
+        f"  CPU time per frame (this thread; what the loop needs without competition): "
+        f"median {np.median(cp):.2f} ms, p99 {np.percentile(cp, 99):.2f} ms"
+    )
     if period:
         pd = np.asarray(period[1:], dtype=float)
-        print(f"  paced frame period: median {np.median(pd):.1f} ms, p99 "
-              f"{np.percentile(pd, 99):.1f} ms (target {BUDGET_MS:.1f} ms)")  # fmt: skip
+        print(
+            f"  paced frame period: median {np.median(pd):.1f} ms, p99 "
+            f"{np.percentile(pd, 99):.1f} ms (target {BUDGET_MS:.1f} ms)"
+        )
     for name, arr in (("wall", wk), ("CPU", cp)):
         ok = np.percentile(arr, 99) < BUDGET_MS
         print(f"  p99 {name} time per frame {'within' if ok else 'OVER'} the 60 FPS budget")

@@ -123,8 +123,15 @@ def lab_trial(
     from agents.geometry import segment_distance
     from sandbox.trial import TrialSpec, build_trial
 
-    spec = TrialSpec(scene=scene, robot="icmpc", human=f"committed:{side}", start=start,
-                     out=None, max_time=40.0, seed=seed)  # fmt: skip
+    spec = TrialSpec(
+        scene=scene,
+        robot="icmpc",
+        human=f"committed:{side}",
+        start=start,
+        out=None,
+        max_time=40.0,
+        seed=seed,
+    )
     run = build_trial(spec)
     run.reset()
     w, h, near = 0.0, 0.0, math.inf
@@ -144,8 +151,10 @@ def lab_trial(
 
 
 def lab(seeds: int, scene: str = "lab") -> None:
-    print(f"{scene}: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
-          "outcome / side passed / most bits after passing / nearest stick to goal, m")  # fmt: skip
+    print(
+        f"{scene}: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
+        "outcome / side passed / most bits after passing / nearest stick to goal, m"
+    )
     ok = [0] * seeds
     for start, side in LAB_TRIALS:
         cells = []

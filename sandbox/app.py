@@ -29,8 +29,16 @@ from sandbox.ui.tour import Page, Tour
 from sandbox.ui.tuning import Tuner
 from scenes.loader import load_scene
 
-__all__ = ["App", "AppOptions", "run_default", "frame_stats", "SPEEDS", "NOTICE_FRAMES",
-           "PANEL_EVERY", "CAPTION_H"]  # fmt: skip
+__all__ = [
+    "App",
+    "AppOptions",
+    "run_default",
+    "frame_stats",
+    "SPEEDS",
+    "NOTICE_FRAMES",
+    "PANEL_EVERY",
+    "CAPTION_H",
+]
 
 SPEEDS = (1.0, 0.5, 0.25)
 NOTICE_FRAMES = 180
@@ -62,8 +70,9 @@ class AppOptions:
 class App:
     """The sandbox window. Tests build it on the dummy video driver and call `frame()`."""
 
-    def __init__(self, options: AppOptions, *, hub: inp.InputHub | None = None,
-                 tour: Tour | None = None) -> None:  # fmt: skip
+    def __init__(
+        self, options: AppOptions, *, hub: inp.InputHub | None = None, tour: Tour | None = None
+    ) -> None:
         self.opts = options
         for module in (pygame.display, pygame.font, pygame.joystick):
             module.init()  # no audio: the sandbox is silent
@@ -77,10 +86,17 @@ class App:
         self.overlays = options.overlays
         self.tour = tour
         self.tuner = Tuner()
-        settings = TrialSettings(options.scene, options.seed, options.max_time, options.record,
-                                 options.overrides, options.debug)  # fmt: skip
-        self.live = LiveTrial(settings, self.scene, self.hub, self.tuner, options.robot,
-                              options.start, options.human)  # fmt: skip
+        settings = TrialSettings(
+            options.scene,
+            options.seed,
+            options.max_time,
+            options.record,
+            options.overrides,
+            options.debug,
+        )
+        self.live = LiveTrial(
+            settings, self.scene, self.hub, self.tuner, options.robot, options.start, options.human
+        )
         self.notices: list[tuple[str, int]] = []
         self.clock = pygame.time.Clock()
         self.frame_no = 0
@@ -122,8 +138,9 @@ class App:
         self.world.fit(self.scene, tuple(self.world_rect))  # type: ignore[arg-type]
 
     # --- trials -------------------------------------------------------------------------
-    def start_trial(self, robot: str | None = None, start: str | None = None,
-                    human: str | None = None) -> None:  # fmt: skip
+    def start_trial(
+        self, robot: str | None = None, start: str | None = None, human: str | None = None
+    ) -> None:
         """End the current trial (recorded as aborted) and start a new one."""
         self.live.begin(robot, start, human)
         self._done_frames, self._acc = 0, 0.0
@@ -226,8 +243,14 @@ class App:
         busy = self.help or bool(self.notices) or self.live.done
         full = self.presenter.needs_full(self.frame_no, self.world.camera, busy)
         self.draw(panel=full or self.presenter.panel_due(self.frame_no))
-        self.presenter.present(full, self.frame_no, self.world.camera, self.scene.workspace,
-                               self.world_rect, self.panel_rect)  # fmt: skip
+        self.presenter.present(
+            full,
+            self.frame_no,
+            self.world.camera,
+            self.scene.workspace,
+            self.world_rect,
+            self.panel_rect,
+        )
         self.times.end()
         self.frame_no += 1
         return True
@@ -260,8 +283,9 @@ class App:
         info = live.tick.info if live.tick is not None else {}
         if panel:
             hud = live.hud_state(self.paused, SPEEDS[self.speed_i], self.times.recent_median())
-            draw_panel(self.screen, self.panel_rect, self.fonts, hud, info, live.trace,
-                       self.overlays)  # fmt: skip
+            draw_panel(
+                self.screen, self.panel_rect, self.fonts, hud, info, live.trace, self.overlays
+            )
         if live.runner is not None and live.runner.outcome is not None:
             hint = "R: again   N: next start   C: next controller"
             draw_banner(self.screen, self.world_rect, self.fonts, live.runner.outcome, hint)

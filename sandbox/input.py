@@ -21,13 +21,32 @@ from agents.types import HumanCommand, Observation, RobotCommand
 
 # --- actions the app understands -------------------------------------------------------------
 PAUSE, STEP, RESET, NEXT_START, NEXT_ROBOT, PREV_ROBOT = (
-    "pause", "step", "reset", "next_start", "next_robot", "prev_robot")  # fmt: skip
+    "pause",
+    "step",
+    "reset",
+    "next_start",
+    "next_robot",
+    "prev_robot",
+)
 SLOWMO, HELP, QUIT, SCREENSHOT, ADVANCE, BACK = (
-    "slowmo", "help", "quit", "screenshot", "advance", "back")  # fmt: skip
+    "slowmo",
+    "help",
+    "quit",
+    "screenshot",
+    "advance",
+    "back",
+)
 BELIEF, PLANNER, MODEL, TUNING, ALL_OVERLAYS = "belief", "planner", "model", "tuning", "overlays"
 TUNE_NEXT, TUNE_UP, TUNE_DOWN, TUNE_RESET = "tune_next", "tune_up", "tune_down", "tune_reset"
 SEEK_BACK, SEEK_FWD, STEP_BACK, SPEED_UP, SPEED_DOWN, HOME, END = (
-    "seek_back", "seek_fwd", "step_back", "speed_up", "speed_down", "home", "end")  # fmt: skip
+    "seek_back",
+    "seek_fwd",
+    "step_back",
+    "speed_up",
+    "speed_down",
+    "home",
+    "end",
+)
 
 
 @dataclass(frozen=True)

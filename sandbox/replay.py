@@ -118,9 +118,18 @@ class ReplayTrack:
                 truth[k] = tuple(float(x) for x in np.ravel(v))
         outcome: Outcome | None = rec.outcome if i == self.n - 1 else None
         u, h = rec.robot_cmd[i], rec.human_cmd[i]
-        return Tick(i, float(self.t[i]), obs, RobotCommand(float(u[0]), float(u[1])),
-                    HumanCommand(float(h[0]), float(h[1])), bool(rec.decided[i]), self.info(i),
-                    truth, (), outcome)  # fmt: skip
+        return Tick(
+            i,
+            float(self.t[i]),
+            obs,
+            RobotCommand(float(u[0]), float(u[1])),
+            HumanCommand(float(h[0]), float(h[1])),
+            bool(rec.decided[i]),
+            self.info(i),
+            truth,
+            (),
+            outcome,
+        )
 
     def trail(self, i: int) -> np.ndarray:
         """Stick-centre path up to tick `i`, `(k, 2)` m (decimated to at most ~600 points)."""

@@ -102,9 +102,16 @@ def build_trial(
     safety = SafetyLayer(safety_cfg) if safety_cfg.enabled else None
     try:
         return EpisodeRunner(
-            driver, agent, scene, spec.start, spec.seed, loop=loop, recorder=recorder,
-            safety=safety, meta=meta,
-        )  # fmt: skip
+            driver,
+            agent,
+            scene,
+            spec.start,
+            spec.seed,
+            loop=loop,
+            recorder=recorder,
+            safety=safety,
+            meta=meta,
+        )
     except ValueError as exc:  # rates that do not fit together: a setting, not a bug
         raise ConfigError(f"loop.{exc}") from None
 

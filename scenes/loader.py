@@ -137,8 +137,9 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     goal = top.table("goal", ("xy", "radius"))
     stick = top.table("stick", ("length", "mass"), {})
     robot = top.table("robot", ("wrist_xy", "lift_height", "arm_extension", "wrist_yaw_limits"), {})
-    yaw_limits = robot.vector("wrist_yaw_limits", "[min, max]", STRETCH_WRIST_YAW_LIMITS,
-                              unit="rad")  # fmt: skip
+    yaw_limits = robot.vector(
+        "wrist_yaw_limits", "[min, max]", STRETCH_WRIST_YAW_LIMITS, unit="rad"
+    )
     lo, hi = yaw_limits
     if not (lo <= 0.0 <= hi and hi - lo <= 4.0 * math.pi):  # > 2 pi: a wrist without stops
         raise robot.fail(

@@ -143,9 +143,16 @@ def test_a_pilot_is_analysed_and_its_gaps_are_reported(
     assert q["sessions"][2]["main_trials"] == "3/6"
     assert q["repeated"][0]["reason"] == "participant let go of or dropped the stick"
     report = (root / "report.md").read_text()
-    for text in ("## Subjective measures", "Cronbach's α", "Aborted trials (analysed as failed "
-                 "trials): 1", "Repeated attempts (not analysed): 1", "Incomplete questionnaires: "
-                 "1", "P03 step 1 attempt 1", "Kendall's W", "p (Holm)"):  # fmt: skip
+    for text in (
+        "## Subjective measures",
+        "Cronbach's α",
+        "Aborted trials (analysed as failed trials): 1",
+        "Repeated attempts (not analysed): 1",
+        "Incomplete questionnaires: 1",
+        "P03 step 1 attempt 1",
+        "Kendall's W",
+        "p (Holm)",
+    ):
         assert text in report, text
     assert (root / "trajectories.png").stat().st_size > 5000
     assert (root / "entropy.png").stat().st_size > 5000

@@ -260,8 +260,20 @@ def test_play_screenshot_is_not_blank(tmp_path: Path) -> None:
     from sandbox.cli import main
 
     shot = tmp_path / "shot.png"
-    code = main(["play", "--frames", "20", "--screenshot", str(shot), "--robot", "straight",
-                 "--record", str(tmp_path / "rec"), "--stats"])  # fmt: skip
+    code = main(
+        [
+            "play",
+            "--frames",
+            "20",
+            "--screenshot",
+            str(shot),
+            "--robot",
+            "straight",
+            "--record",
+            str(tmp_path / "rec"),
+            "--stats",
+        ]
+    )
     assert code == 0 and shot.exists()
     img = pygame.surfarray.array3d(pygame.image.load(str(shot))).reshape(-1, 3)
     assert len(np.unique(img, axis=0)) > 50 and img.std() > 20
@@ -304,11 +316,36 @@ def test_the_tour_turns_pages_and_hands_over_the_controls(tmp_path: Path) -> Non
         app.close()
 
 
-MONKEY_KEYS = [pygame.K_w, pygame.K_a, pygame.K_s, pygame.K_d, pygame.K_UP, pygame.K_LEFT,
-               pygame.K_1, pygame.K_2, pygame.K_3, pygame.K_4, pygame.K_t, pygame.K_PLUS,
-               pygame.K_MINUS, pygame.K_c, pygame.K_n, pygame.K_r, pygame.K_SPACE, pygame.K_PERIOD,
-               pygame.K_z, pygame.K_h, pygame.K_TAB, pygame.K_F1, pygame.K_i, pygame.K_j,
-               pygame.K_RETURN, pygame.K_BACKSPACE, pygame.K_0, pygame.K_9]  # fmt: skip
+MONKEY_KEYS = [
+    pygame.K_w,
+    pygame.K_a,
+    pygame.K_s,
+    pygame.K_d,
+    pygame.K_UP,
+    pygame.K_LEFT,
+    pygame.K_1,
+    pygame.K_2,
+    pygame.K_3,
+    pygame.K_4,
+    pygame.K_t,
+    pygame.K_PLUS,
+    pygame.K_MINUS,
+    pygame.K_c,
+    pygame.K_n,
+    pygame.K_r,
+    pygame.K_SPACE,
+    pygame.K_PERIOD,
+    pygame.K_z,
+    pygame.K_h,
+    pygame.K_TAB,
+    pygame.K_F1,
+    pygame.K_i,
+    pygame.K_j,
+    pygame.K_RETURN,
+    pygame.K_BACKSPACE,
+    pygame.K_0,
+    pygame.K_9,
+]
 
 
 @pytest.mark.parametrize(("scene", "robot"), [("lab", "icmpc"), ("two_obstacles", "icmpc:paper")])

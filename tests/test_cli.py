@@ -245,8 +245,19 @@ def test_a_bad_value_is_refused_even_in_a_section_this_run_does_not_use(
     from sandbox.cli import main
 
     # the robot is `stop` and the person responsive: none of these sections is read by the run
-    rc = main(["rollout", "--robot", "stop", "--human", "responsive", "--set", setting,
-               "--out", str(tmp_path)])  # fmt: skip
+    rc = main(
+        [
+            "rollout",
+            "--robot",
+            "stop",
+            "--human",
+            "responsive",
+            "--set",
+            setting,
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert rc == 2 and message in capsys.readouterr().err
     assert not any(tmp_path.iterdir()), "nothing is recorded for a refused command"
 
@@ -254,14 +265,18 @@ def test_a_bad_value_is_refused_even_in_a_section_this_run_does_not_use(
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["study", "--robots", "stop", "--participants", "1", "--out", "FILE"],
-         "--out FILE: expected a folder for recordings, not a file"),
-        (["pilot", "--study", "paper", "--participant", "P1", "--auto", "--out", "FILE"],
-         "--out FILE: expected a folder for recordings, not a file"),
+        (
+            ["study", "--robots", "stop", "--participants", "1", "--out", "FILE"],
+            "--out FILE: expected a folder for recordings, not a file",
+        ),
+        (
+            ["pilot", "--study", "paper", "--participant", "P1", "--auto", "--out", "FILE"],
+            "--out FILE: expected a folder for recordings, not a file",
+        ),
         (["rollout", "--jobs", "-1"], "argument --jobs: expected a number of worker processes"),
         (["play", "--frames", "2", "--fps", "0"], "argument --fps: expected a whole number >= 1"),
     ],
-)  # fmt: skip
+)
 def test_bad_folders_and_rates_are_refused_in_one_line(tmp_path, capsys, argv, message):
     from sandbox.cli import main
 
@@ -300,13 +315,26 @@ def test_files_that_are_not_what_a_command_reads_are_one_line(tmp_path: Path, ca
     (study / "P1").mkdir(parents=True)
     (study / "P1" / "session.json").write_bytes(b"\xff")
     cases = [
-        (["pilot", "--study", str(binary), "--participant", "P1", "--auto",
-          "--out", str(tmp_path / "out")], "expected a study file in UTF-8 text"),
+        (
+            [
+                "pilot",
+                "--study",
+                str(binary),
+                "--participant",
+                "P1",
+                "--auto",
+                "--out",
+                str(tmp_path / "out"),
+            ],
+            "expected a study file in UTF-8 text",
+        ),
         (["check", str(binary)], "no meta.json (not a run directory)"),
-        (["rollout", "--human", f"replay:{binary}", "--out", str(tmp_path / "out")],
-         "missing (not a complete run directory)"),
+        (
+            ["rollout", "--human", f"replay:{binary}", "--out", str(tmp_path / "out")],
+            "missing (not a complete run directory)",
+        ),
         (["analyze", str(study)], "session.json: expected a session file in JSON"),
-    ]  # fmt: skip
+    ]
     for argv, message in cases:
         assert main(argv) == 2, argv
         err = capsys.readouterr().err
@@ -329,8 +357,17 @@ def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_start
     tmp_path: Path,
     capsys,  # type: ignore[no-untyped-def]
 ) -> None:
-    batch = ["rollout", "--robot", "icmpc", "--scene", "two_obstacles", "--trials", "3",
-             "--out", str(tmp_path / "rec")]  # fmt: skip
+    batch = [
+        "rollout",
+        "--robot",
+        "icmpc",
+        "--scene",
+        "two_obstacles",
+        "--trials",
+        "3",
+        "--out",
+        str(tmp_path / "rec"),
+    ]
     assert main(batch) == 2
     assert "the reference profile models one obstacle" in capsys.readouterr().err
     assert not any((tmp_path / "rec").iterdir())
@@ -351,11 +388,13 @@ def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_start
     [
         ("[]", "(document): expected a JSON object, got list"),
         ("{}", "participant: expected the participant ID (the key is missing)"),
-        ('{"participant": "P1", "k": 0, "status": "x", "order": [], "conditions": {}, "plan": [],'
-         ' "trials": [5], "questionnaires": [], "events": []}',
-         "trials[0]: expected an object, got 5"),
+        (
+            '{"participant": "P1", "k": 0, "status": "x", "order": [], "conditions": {},'
+            ' "plan": [], "trials": [5], "questionnaires": [], "events": []}',
+            "trials[0]: expected an object, got 5",
+        ),
     ],
-)  # fmt: skip
+)
 def test_a_session_file_of_another_shape_is_named_by_resume_and_analyze(
     tmp_path: Path,
     capsys,
@@ -378,9 +417,19 @@ def test_a_session_file_of_another_shape_is_named_by_resume_and_analyze(
 def test_the_rollout_summary_names_what_stopped_the_robot() -> None:
     from sandbox.cli.rollout import describe
 
-    s = {"outcome": "timeout", "cause": "no outcome within 1 s", "scene": "lab", "start": "side",
-         "robot": "icmpc", "human": "committed:left", "seed": 0, "ticks": 60, "sim_time_s": 1.0,
-         "wall_time_s": 0.1, "recording": None}  # fmt: skip
+    s = {
+        "outcome": "timeout",
+        "cause": "no outcome within 1 s",
+        "scene": "lab",
+        "start": "side",
+        "robot": "icmpc",
+        "human": "committed:left",
+        "seed": 0,
+        "ticks": 60,
+        "sim_time_s": 1.0,
+        "wall_time_s": 0.1,
+        "recording": None,
+    }
     s["faults"] = {"agent_error": {"events": 15, "first": "MemoryError: Unable to allocate"}}
     lines = describe(s, 1.0).splitlines()
     assert lines[2] == "  agent_error: 15 event(s), the first: MemoryError: Unable to allocate"
@@ -389,8 +438,17 @@ def test_the_rollout_summary_names_what_stopped_the_robot() -> None:
 
 def test_motion_capture_that_does_not_answer_is_one_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     pytest.importorskip("natnet")
-    argv = ["rollout", "--human", "tracked:natnet://127.0.0.1:1510", "--set",
-            "mocap.ready_timeout=0.3", "--max-time", "1", "--out", str(tmp_path)]  # fmt: skip
+    argv = [
+        "rollout",
+        "--human",
+        "tracked:natnet://127.0.0.1:1510",
+        "--set",
+        "mocap.ready_timeout=0.3",
+        "--max-time",
+        "1",
+        "--out",
+        str(tmp_path),
+    ]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: natnet://127.0.0.1:1510: no NatNet server answered") and (

@@ -102,9 +102,14 @@ def test_velocity_uses_the_capture_time_of_the_pose() -> None:
     base = obs_at(0.0)
     a.act(base)
     moved = Observation(
-        0.2, base.tf_map_robot, base.v_robot, base.wrist_yaw,
-        (base.tf_map_human[0], base.tf_map_human[1] - 0.03, 0.0), (0.0, 0.0), mocap_age=0.05,
-    )  # fmt: skip
+        0.2,
+        base.tf_map_robot,
+        base.v_robot,
+        base.wrist_yaw,
+        (base.tf_map_human[0], base.tf_map_human[1] - 0.03, 0.0),
+        (0.0, 0.0),
+        mocap_age=0.05,
+    )
     d = a.act(moved)
     assert np.allclose(d.info["v_human"], (0.0, -0.03 / 0.15))
 
@@ -212,8 +217,11 @@ class KinematicDriver:
     def step(self, cmd: RobotCommand) -> tuple[Observation, dict]:
         x, y, th = self.pose
         dt = 1 / self.tick_hz
-        self.pose = (x + cmd.v * math.cos(th) * dt, y + cmd.v * math.sin(th) * dt,
-                     th + cmd.omega * dt)  # fmt: skip
+        self.pose = (
+            x + cmd.v * math.cos(th) * dt,
+            y + cmd.v * math.sin(th) * dt,
+            th + cmd.omega * dt,
+        )
         self.i += 1
         return self._obs(), self._info(Outcome("timeout", "", self.i / 15) if self.i >= 6 else None)
 
@@ -290,14 +298,27 @@ def test_some_nan_costs_are_dropped_and_counted() -> None:
 
 @settings(max_examples=25, deadline=None)
 @given(
-    x=st.floats(-0.8, 1.9), y=st.floats(-2.8, 2.7), th=st.floats(-math.pi, math.pi),
-    yaw=st.floats(-1.4, 4.4), v=st.floats(-0.5, 0.5), w=st.floats(-2, 2),
-    hvx=st.floats(-1, 1), hvy=st.floats(-1, 1), paper=st.booleans(),
-)  # fmt: skip
+    x=st.floats(-0.8, 1.9),
+    y=st.floats(-2.8, 2.7),
+    th=st.floats(-math.pi, math.pi),
+    yaw=st.floats(-1.4, 4.4),
+    v=st.floats(-0.5, 0.5),
+    w=st.floats(-2, 2),
+    hvx=st.floats(-1, 1),
+    hvy=st.floats(-1, 1),
+    paper=st.booleans(),
+)
 def test_commands_always_within_bounds(
-    x: float, y: float, th: float, yaw: float, v: float, w: float, hvx: float, hvy: float,
+    x: float,
+    y: float,
+    th: float,
+    yaw: float,
+    v: float,
+    w: float,
+    hvx: float,
+    hvy: float,
     paper: bool,
-) -> None:  # fmt: skip
+) -> None:
     a = agent("icmpc:paper" if paper else "icmpc", samples=20)
     for i in range(3):
         d = a.act(obs_at(i / 15, pose=(x, y, th), v_robot=(v, w), v_human=(hvx, hvy), yaw=yaw))
@@ -344,8 +365,9 @@ def assert_reaches_the_goal_on_the_side(start: str, side: str, scene: Any = None
     pytest.importorskip("pymunk")
     from sandbox.trial import TrialSpec, build_trial
 
-    spec = TrialSpec(robot="icmpc", human=f"committed:{side}", start=start, out=None,
-                     max_time=40.0, seed=0)  # fmt: skip
+    spec = TrialSpec(
+        robot="icmpc", human=f"committed:{side}", start=start, out=None, max_time=40.0, seed=0
+    )
     run = build_trial(spec, scene=scene)
     run.reset()
     entropy: list[tuple[float, float, float]] = []

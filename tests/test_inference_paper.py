@@ -146,8 +146,9 @@ def test_fused_entropy_agrees_with_the_plain_functions(m: int) -> None:
     for vh in (np.array([0.0, 0.0]), np.array([0.1, -0.4]), vh_rows):
         fused = paper.entropy_of_rollout(p, th, vh, w, obstacles, g)
         vflat = vh.reshape(-1, 2)
-        post = paper.posterior(p.reshape(-1, 2), vflat, unit_heading(th).reshape(-1, 2),
-                               w.reshape(-1, m), obstacles, g)  # fmt: skip
+        post = paper.posterior(
+            p.reshape(-1, 2), vflat, unit_heading(th).reshape(-1, 2), w.reshape(-1, m), obstacles, g
+        )
         assert fused.shape == (40, 15)
         np.testing.assert_allclose(fused.ravel(), paper.entropy_bits(post), atol=1e-12)
         with_dir = paper.entropy_of_rollout(p, 0.0, vh, w, obstacles, g, robot_dir=unit_heading(th))

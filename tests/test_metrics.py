@@ -55,8 +55,9 @@ def test_zigzag_counts_reversals_with_hysteresis() -> None:
     rng = np.random.default_rng(0)
     drift = np.linspace(0.0, 0.4, 100)
     assert signals.zigzag_count(drift) == 0
-    s_shape = np.concatenate([np.linspace(0, 0.3, 50), np.linspace(0.3, -0.3, 100),
-                              np.linspace(-0.3, 0.1, 60)])  # fmt: skip
+    s_shape = np.concatenate(
+        [np.linspace(0, 0.3, 50), np.linspace(0.3, -0.3, 100), np.linspace(-0.3, 0.1, 60)]
+    )
     assert signals.zigzag_count(s_shape) == 2
     assert signals.zigzag_count(s_shape + rng.normal(0.0, 0.002, s_shape.size)) == 2
     assert signals.zigzag_count(rng.normal(0.0, 0.002, 1000)) == 0

@@ -24,8 +24,15 @@ def yaw_quat_yup(yaw: float) -> tuple[float, float, float, float]:
     return (0.0, math.sin(0.5 * yaw), 0.0, math.cos(0.5 * yaw))
 
 
-def stream(server, frames: int, t0: float, robot_v=(0.3, -0.2), human_yaw=lambda t: 0.5 * t,
-           valid=True, flip=()):  # fmt: skip
+def stream(
+    server,
+    frames: int,
+    t0: float,
+    robot_v=(0.3, -0.2),
+    human_yaw=lambda t: 0.5 * t,
+    valid=True,
+    flip=(),
+):
     """Send `frames` frames at RATE: the robot at constant map velocity, the person turning."""
     for k in range(frames):
         t = t0 + k / RATE

@@ -72,10 +72,17 @@ def test_shift_noise_after_clamp_perturbation_and_update() -> None:
     sigma = np.array([[0.25, 0.1], [0.1, 1.0]])
     seed, K, T, lam = 11, 6, 4, 0.7
     mppi = Mppi(
-        sigma, K, T, np.random.default_rng(seed), temperature=lam, u_min=[0.0, -1.0],
-        u_max=[0.3, 1.0], rollout=UnicycleRollout(0.25),
-        running_cost=lambda s, V: s[..., 0] ** 2, terminal_cost=lambda f: f[:, 1],
-    )  # fmt: skip
+        sigma,
+        K,
+        T,
+        np.random.default_rng(seed),
+        temperature=lam,
+        u_min=[0.0, -1.0],
+        u_max=[0.3, 1.0],
+        rollout=UnicycleRollout(0.25),
+        running_cost=lambda s, V: s[..., 0] ** 2,
+        terminal_cost=lambda f: f[:, 1],
+    )
     rng = np.random.default_rng(seed)
     chol = np.linalg.cholesky(sigma)
     U0 = rng.standard_normal((1, T, 2)) @ chol.T
@@ -104,9 +111,14 @@ def test_shift_noise_after_clamp_perturbation_and_update() -> None:
 
 def test_discount_weights_the_running_cost_per_step() -> None:
     mppi = Mppi(
-        [0.1, 0.1], 5, 6, np.random.default_rng(0), rollout=UnicycleRollout(0.25),
-        running_cost=lambda s, V: np.ones(s.shape[:2]), discount=0.9,
-    )  # fmt: skip
+        [0.1, 0.1],
+        5,
+        6,
+        np.random.default_rng(0),
+        rollout=UnicycleRollout(0.25),
+        running_cost=lambda s, V: np.ones(s.shape[:2]),
+        discount=0.9,
+    )
     mppi.command(np.zeros(3))
     assert mppi.last is not None
     expected = sum(0.9**t for t in range(6)) + mppi.last.perturbation
@@ -120,8 +132,16 @@ def _nan_some(states: np.ndarray, V: np.ndarray) -> np.ndarray:
 
 
 def test_non_finite_costs_get_zero_weight() -> None:
-    mppi = Mppi([0.25, 1.0], 10, 5, np.random.default_rng(1), u_min=[0, -1], u_max=[0.3, 1],
-                rollout=UnicycleRollout(0.25), running_cost=_nan_some)  # fmt: skip
+    mppi = Mppi(
+        [0.25, 1.0],
+        10,
+        5,
+        np.random.default_rng(1),
+        u_min=[0, -1],
+        u_max=[0.3, 1],
+        rollout=UnicycleRollout(0.25),
+        running_cost=_nan_some,
+    )
     u = mppi.command(np.zeros(3))
     assert np.all(np.isfinite(u))
     assert mppi.last is not None and mppi.last.nonfinite == 5
@@ -130,8 +150,14 @@ def test_non_finite_costs_get_zero_weight() -> None:
 
 
 def test_all_costs_non_finite_raises_and_keeps_the_plan() -> None:
-    mppi = Mppi([0.25, 1.0], 10, 5, np.random.default_rng(1), rollout=UnicycleRollout(0.25),
-                running_cost=lambda s, V: np.full(s.shape[:2], np.nan))  # fmt: skip
+    mppi = Mppi(
+        [0.25, 1.0],
+        10,
+        5,
+        np.random.default_rng(1),
+        rollout=UnicycleRollout(0.25),
+        running_cost=lambda s, V: np.full(s.shape[:2], np.nan),
+    )
     before = mppi.U.copy()
     with pytest.raises(MppiError, match="non-finite"):
         mppi.command(np.zeros(3))
@@ -154,16 +180,28 @@ def test_bad_arguments_are_refused_with_the_name() -> None:
 
 @settings(max_examples=40, deadline=None)
 @given(
-    x=st.floats(-5, 5), y=st.floats(-5, 5), th=st.floats(-10, 10),
-    v=st.floats(-2, 2), w=st.floats(-5, 5), seed=st.integers(0, 2**16),
-)  # fmt: skip
+    x=st.floats(-5, 5),
+    y=st.floats(-5, 5),
+    th=st.floats(-10, 10),
+    v=st.floats(-2, 2),
+    w=st.floats(-5, 5),
+    seed=st.integers(0, 2**16),
+)
 def test_commands_and_samples_stay_within_bounds(
     x: float, y: float, th: float, v: float, w: float, seed: int
 ) -> None:
     lo, hi = np.array([0.0, -1.0]), np.array([0.3, 1.0])
-    mppi = Mppi([0.25, 1.0], 20, 15, np.random.default_rng(seed), u_min=lo, u_max=hi,
-                rollout=UnicycleRollout(0.25), running_cost=lambda s, V: s[..., 0] ** 2,
-                terminal_cost=lambda f: (f[:, 1] - 3) ** 2)  # fmt: skip
+    mppi = Mppi(
+        [0.25, 1.0],
+        20,
+        15,
+        np.random.default_rng(seed),
+        u_min=lo,
+        u_max=hi,
+        rollout=UnicycleRollout(0.25),
+        running_cost=lambda s, V: s[..., 0] ** 2,
+        terminal_cost=lambda f: (f[:, 1] - 3) ** 2,
+    )
     for _ in range(3):
         u = mppi.command([x, y, th], u_last=[v, w])  # u_last may lie outside the bounds
         assert np.all(u >= lo) and np.all(u <= hi)
@@ -195,9 +233,16 @@ def test_unicycle_rollout_is_the_exact_arc_of_the_release() -> None:
 
 def test_per_step_and_whole_horizon_planners_agree() -> None:
     def planner(**model: object) -> Mppi:
-        return Mppi([0.25, 1.0], 30, 10, np.random.default_rng(4), u_min=[0, -1], u_max=[0.3, 1],
-                    running_cost=lambda s, V: (s[..., 0] - 1) ** 2 + s[..., 1] ** 2,
-                    **model)  # type: ignore[arg-type]  # fmt: skip
+        return Mppi(
+            [0.25, 1.0],
+            30,
+            10,
+            np.random.default_rng(4),
+            u_min=[0, -1],
+            u_max=[0.3, 1],
+            running_cost=lambda s, V: (s[..., 0] - 1) ** 2 + s[..., 1] ** 2,
+            **model,
+        )  # type: ignore[arg-type]
 
     a = planner(rollout=UnicycleRollout(0.25))
     b = planner(dynamics=lambda s, u, t: unicycle_arc_step(s, u, t, 0.25))

@@ -128,8 +128,18 @@ def test_an_exception_mid_trial_is_marked_interrupted_and_resume_completes(
 def test_a_killed_session_resumes_losing_only_the_trial_in_progress(tmp_path: Path) -> None:
     study = write_study(tmp_path, max_time=6.0)
     out = tmp_path / "rec"
-    cmd = [sys.executable, str(ROOT / "main.py"), "pilot", "--study", str(study),
-           "--participant", "P03", "--auto", "--out", str(out)]  # fmt: skip
+    cmd = [
+        sys.executable,
+        str(ROOT / "main.py"),
+        "pilot",
+        "--study",
+        str(study),
+        "--participant",
+        "P03",
+        "--auto",
+        "--out",
+        str(out),
+    ]
     session_file = out / "short" / "P03" / "session.json"
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     snapshot = None
@@ -153,8 +163,9 @@ def test_a_killed_session_resumes_losing_only_the_trial_in_progress(tmp_path: Pa
     snapshot = json.loads(session_file.read_text())
     assert snapshot["status"] == "in_progress"
     running = [t for t in snapshot["trials"] if t["status"] == "running"]
-    resume = subprocess.run(cmd + ["--resume"], cwd=ROOT, capture_output=True, text=True,
-                            timeout=120)  # fmt: skip
+    resume = subprocess.run(
+        cmd + ["--resume"], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
     assert resume.returncode == 0, resume.stderr
     after = json.loads(session_file.read_text())
     assert after["status"] == "complete"

@@ -43,7 +43,10 @@ def test_paper_study_is_the_papers_design_with_the_conditions_that_exist() -> No
         == [("practice", "trial")] * 3 + ([("main", "trial")] * 3 + [("main", "questionnaire")]) * 2
     )
     assert [s.start for s in plan if s.phase == "main" and s.kind == "trial"] == [
-        "side", "behind", "front"] * 2  # fmt: skip
+        "side",
+        "behind",
+        "front",
+    ] * 2
 
 
 def test_participant_number_comes_from_the_end_of_the_id() -> None:
@@ -106,7 +109,7 @@ BAD = [
         THREE + "[counterbalance]\nscheme = 'fixed'\norder = ['icmpc', 'icmpc', 'halt']\n",
         "counterbalance.order",
         "every condition exactly once",
-    ),  # fmt: skip
+    ),
     (THREE + "[auto]\nhuman = 'robot'\n", "auto.human", "simulated person name"),
     ("scene = [\n", "<syntax>", "valid TOML"),
 ]

@@ -15,9 +15,14 @@ def test_rosas_items_and_scale_as_published() -> None:
     q = qn.QUESTIONNAIRES["rosas"]
     assert (q.low, q.high) == (1, 9)
     assert dict(q.anchors) == {
-        1: "Definitely not associated", 5: "Neutral", 9: "Definitely associated"}  # fmt: skip
-    words = {s: {qn.ITEMS[i].text for i in qn.SUBSCALES[s]} for s in ("warmth", "competence",
-                                                                         "discomfort")}  # fmt: skip
+        1: "Definitely not associated",
+        5: "Neutral",
+        9: "Definitely associated",
+    }
+    words = {
+        s: {qn.ITEMS[i].text for i in qn.SUBSCALES[s]}
+        for s in ("warmth", "competence", "discomfort")
+    }
     assert words == {
         "warmth": {"Feeling", "Happy", "Organic", "Compassionate", "Social", "Emotional"},
         "competence": {
@@ -27,7 +32,7 @@ def test_rosas_items_and_scale_as_published() -> None:
             "Capable",
             "Competent",
             "Reliable",
-        },  # fmt: skip
+        },
         "discomfort": {"Aggressive", "Awful", "Scary", "Awkward", "Dangerous", "Strange"},
     }
     assert not any(i.reverse for i in q.items) and len(q.items) == 18

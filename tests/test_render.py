@@ -57,8 +57,11 @@ def test_the_robot_is_drawn_to_scale_and_where_it_is(renderer: WorldRenderer) ->
     surf = pygame.Surface((800, 800))
     cam = renderer.fit(scene, (0, 0, 800, 800))
     # robot far from everything, facing +x; person and stick out of the way toward -y
-    renderer.draw(surf, View(scene, Overlays(False, False, None, False)),
-                  tick_at((1.2, -1.5, 0.0), (1.2, -2.4)))  # fmt: skip
+    renderer.draw(
+        surf,
+        View(scene, Overlays(False, False, None, False)),
+        tick_at((1.2, -1.5, 0.0), (1.2, -2.4)),
+    )
     px = pygame.surfarray.array3d(surf).astype(int)
     robot = np.all(px == np.array(THEME.robot), axis=-1)
     ys, xs = np.nonzero(robot.T)  # rows = y, cols = x
@@ -112,8 +115,11 @@ def test_overlays_survive_missing_and_nonfinite_info(renderer: WorldRenderer) ->
         "v_human": (float("inf"), 0.0),
     }
     for info in ({}, bad):
-        renderer.draw(surf, View(scene, Overlays(True, True, 1, True)),
-                      tick_at((1.0, 1.6, -1.57), (0.1, 1.6), info))  # fmt: skip
+        renderer.draw(
+            surf,
+            View(scene, Overlays(True, True, 1, True)),
+            tick_at((1.0, 1.6, -1.57), (0.1, 1.6), info),
+        )
 
 
 def test_rollouts_are_drawn_cheapest_in_green(renderer: WorldRenderer) -> None:
@@ -124,8 +130,11 @@ def test_rollouts_are_drawn_cheapest_in_green(renderer: WorldRenderer) -> None:
     cheap = np.stack([xs, np.linspace(-0.5, -2.0, 15)], -1)
     dear = cheap + np.array([-1.8, 0.0])
     info = {"rollouts_xy": np.stack([cheap, dear]), "rollout_costs": np.array([1.0, 9.0])}
-    renderer.draw(surf, View(scene, Overlays(False, True, None, False)),
-                  tick_at((1.0, 2.2, 0.0), (0.1, 2.2), info))  # fmt: skip
+    renderer.draw(
+        surf,
+        View(scene, Overlays(False, True, None, False)),
+        tick_at((1.0, 2.2, 0.0), (0.1, 2.2), info),
+    )
     px = pygame.surfarray.array3d(surf).astype(int)
     x, y = (int(v) for v in cam.px(1.5, -1.2))
     col = px[x - 1 : x + 2, y].mean(0)

@@ -35,8 +35,14 @@ class Walker:
 
 
 def record(root: Path, debug: bool, max_time: float = 2.0) -> Path:
-    spec = TrialSpec(robot="icmpc", human="walker", max_time=max_time, out=str(root),
-                     debug=debug, name=f"debug{int(debug)}")  # fmt: skip
+    spec = TrialSpec(
+        robot="icmpc",
+        human="walker",
+        max_time=max_time,
+        out=str(root),
+        debug=debug,
+        name=f"debug{int(debug)}",
+    )
     runner = build_trial(spec, human=Walker())
     runner.run()
     return Path(str(runner.recorder.path))  # type: ignore[union-attr]

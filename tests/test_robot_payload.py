@@ -25,9 +25,12 @@ sys.exit(code)
 def test_the_robot_loop_runs_without_the_laptop_side_libraries(tmp_path):
     args = ["robot", "--driver", "fake", "--max-time", "2", "--out", str(tmp_path)]
     done = subprocess.run(
-        [sys.executable, "-c", SCRIPT, *args], cwd=ROOT, capture_output=True, text=True,
+        [sys.executable, "-c", SCRIPT, *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
         timeout=120,
-    )  # fmt: skip
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     runs = [p for p in tmp_path.iterdir() if (p / "meta.json").is_file()]
     assert len(runs) == 1 and (runs[0] / "ticks.jsonl").stat().st_size > 0

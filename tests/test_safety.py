@@ -29,8 +29,15 @@ def layer(tick_hz: float = 15.0, **cfg) -> SafetyLayer:
 
 
 def loop(decided=True, plan_ms=None, events=(), period=1 / 15):
-    return {"loop": {"decided": decided, "plan_ms": plan_ms, "events": tuple(events),
-                     "decision": {}, "control_period": period}}  # fmt: skip
+    return {
+        "loop": {
+            "decided": decided,
+            "plan_ms": plan_ms,
+            "events": tuple(events),
+            "decision": {},
+            "control_period": period,
+        }
+    }
 
 
 def wheels(cmd: RobotCommand) -> tuple[float, float]:

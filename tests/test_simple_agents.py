@@ -114,12 +114,14 @@ def test_straight_reaches_the_goal_without_obstacles(start):
         {
             "workspace": {"x": [-0.86, 1.92], "y": [-2.85, 2.71]},
             "goal": {"xy": [0.5, -2.5]},
-            "starts": {s.name: {"robot": list(s.tf_map_robot), "wrist_yaw": s.wrist_yaw}
-                       for s in LAB.starts},
+            "starts": {
+                s.name: {"robot": list(s.tf_map_robot), "wrist_yaw": s.wrist_yaw}
+                for s in LAB.starts
+            },
         },
         "<test>",
         "free",
-    )  # fmt: skip
+    )
     result, _ = run(free, start, StraightAgent(), CommittedHuman("left"))
     assert result.outcome.kind == "goal", result.outcome
     assert result.outcome.t < 25.0  # about 4 m at up to 0.3 m/s

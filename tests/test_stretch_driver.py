@@ -330,8 +330,21 @@ def test_console_keys_stop_resume_and_end_and_the_screen_shows_the_state():
 def test_robot_command_runs_the_fake_lab_and_reports_bad_input(tmp_path, capsys):
     from sandbox.cli import main
 
-    code = main(["robot", "--driver", "fake", "--robot", ROBOT, "--max-time", "2",
-                 "--inject", "nan@1", "--out", str(tmp_path)])  # fmt: skip
+    code = main(
+        [
+            "robot",
+            "--driver",
+            "fake",
+            "--robot",
+            ROBOT,
+            "--max-time",
+            "2",
+            "--inject",
+            "nan@1",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     out = capsys.readouterr().out
     assert code == 0 and "recording: " in out and "agent_nan" in out
     assert main(["robot", "--driver", "fake", "--inject", "fire@1"]) == 2

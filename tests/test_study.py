@@ -8,8 +8,20 @@ from pathlib import Path
 from sandbox.cli import main
 from sandbox.study.study import StudyConfig, condition_order, plan_trials, trial_seed
 
-ARGS = ["study", "--robots", "straight,stop", "--participants", "2", "--max-time", "3",
-        "--seed", "5", "--jobs", "1", "--quiet"]  # fmt: skip
+ARGS = [
+    "study",
+    "--robots",
+    "straight,stop",
+    "--participants",
+    "2",
+    "--max-time",
+    "3",
+    "--seed",
+    "5",
+    "--jobs",
+    "1",
+    "--quiet",
+]
 
 
 def test_the_plan_counterbalances_and_pairs_seeds() -> None:
@@ -91,17 +103,44 @@ def _without_timing(summary: dict) -> list[dict]:
 
 
 def test_rollout_batch_on_two_jobs_prints_one_json_object_per_trial(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    args = ["rollout", "--robot", "straight", "--human", "committed:left", "--max-time", "2",
-            "--trials", "3", "--jobs", "2", "--seed", "10", "--json",
-            "--out", str(tmp_path)]  # fmt: skip
+    args = [
+        "rollout",
+        "--robot",
+        "straight",
+        "--human",
+        "committed:left",
+        "--max-time",
+        "2",
+        "--trials",
+        "3",
+        "--jobs",
+        "2",
+        "--seed",
+        "10",
+        "--json",
+        "--out",
+        str(tmp_path),
+    ]
     assert main(args) == 0
     captured = capsys.readouterr()
     rows = [json.loads(line) for line in captured.out.splitlines()]
     assert sorted(r["seed"] for r in rows) == [10, 11, 12]
     assert all(r["outcome"] == "timeout" and "accel_mps2" in r for r in rows)
     assert "3 trials on 2 job(s)" in captured.err
-    single = ["rollout", "--robot", "straight", "--human", "committed:left", "--max-time", "2",
-              "--seed", "11", "--json", "--out", str(tmp_path / "one")]  # fmt: skip
+    single = [
+        "rollout",
+        "--robot",
+        "straight",
+        "--human",
+        "committed:left",
+        "--max-time",
+        "2",
+        "--seed",
+        "11",
+        "--json",
+        "--out",
+        str(tmp_path / "one"),
+    ]
     assert main(single) == 0
     one = json.loads(capsys.readouterr().out)
     batch_11 = next(r for r in rows if r["seed"] == 11)

@@ -16,8 +16,16 @@ from scenes.model import SceneError
 TICKS_PER_S = 60
 
 
-def scene(obstacles=(), walls=(), ws_walls=False, robot=(0.0, 0.0, -math.pi / 2), yaw=0.0,
-          goal=(4.0, 4.0), size=5.0, yaw_limits=None):  # fmt: skip
+def scene(
+    obstacles=(),
+    walls=(),
+    ws_walls=False,
+    robot=(0.0, 0.0, -math.pi / 2),
+    yaw=0.0,
+    goal=(4.0, 4.0),
+    size=5.0,
+    yaw_limits=None,
+):
     """A square workspace of half-width `size` m with one start `s`."""
     return parse_scene(
         {

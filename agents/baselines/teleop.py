@@ -57,8 +57,9 @@ class TeleopAgent:
 
     name = "teleop"
 
-    def __init__(self, config: TeleopConfig | None = None,
-                 source: CommandSource | None = None) -> None:  # fmt: skip
+    def __init__(
+        self, config: TeleopConfig | None = None, source: CommandSource | None = None
+    ) -> None:
         self.config = config or TeleopConfig()
         self.source = source
 

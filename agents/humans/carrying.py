@@ -18,8 +18,16 @@ from agents.types import Observation
 if TYPE_CHECKING:
     from scenes.model import Scene
 
-__all__ = ["WRONG_WAY", "YAW_STOP", "Wrist", "keep_clear", "limit_accel", "pace", "robot_end",
-           "wrong_way"]  # fmt: skip
+__all__ = [
+    "WRONG_WAY",
+    "YAW_STOP",
+    "Wrist",
+    "keep_clear",
+    "limit_accel",
+    "pace",
+    "robot_end",
+    "wrong_way",
+]
 
 YAW_STOP = 0.02  # rad: the wrist counts as at its stop this close to a yaw limit
 WRONG_WAY = 0.02  # m/s, sideways speed of the robot's end toward the other side that counts

@@ -119,13 +119,24 @@ class CommittedHuman:
             ox, oy = ob.centre
             dx, dy = unit(gx - ox, gy - oy)
             extent = obstacle_extent(ob)
-            p = Pass(ox, oy, extent, extent + self.config.clearance, dx, dy, -s * dy, s * dx, s,
-                     ob.outline())  # fmt: skip
+            p = Pass(
+                ox,
+                oy,
+                extent,
+                extent + self.config.clearance,
+                dx,
+                dy,
+                -s * dy,
+                s * dx,
+                s,
+                ob.outline(),
+            )
             passes.append((math.hypot(gx - ox, gy - oy), p))
         self._passes = [p for _, p in sorted(passes, key=lambda a: -a[0])]
         st = scene.start(start)
-        x, y, phi = stick_pose_scalar(st.tf_map_robot, scene.wrist_xy, st.wrist_yaw,
-                                      scene.stick_length)  # fmt: skip
+        x, y, phi = stick_pose_scalar(
+            st.tf_map_robot, scene.wrist_xy, st.wrist_yaw, scene.stick_length
+        )
         half = 0.5 * scene.stick_length
         self.waypoints = self._plan(x + half * math.sin(phi), y - half * math.cos(phi))
 
@@ -181,8 +192,9 @@ class CommittedHuman:
             ux, uy = self._steer(obs, wrist, ux, uy)
             ux, uy, leading = self._lead_across(p, wrist, hx, hy, ux, uy)
             pull = self._pull(p, wrist, leading)
-            vx, vy = pace(cfg, obs, sc, wrist, cfg.preferred_speed * ux,
-                          cfg.preferred_speed * uy, pull)  # fmt: skip
+            vx, vy = pace(
+                cfg, obs, sc, wrist, cfg.preferred_speed * ux, cfg.preferred_speed * uy, pull
+            )
         else:  # following: the robot's end's pace, the stick trailing straight
             _, _, vx, vy = wrist
         dt = max(0.0, obs.t - self._t)

@@ -101,8 +101,10 @@ class PopulationConfig:
     def __post_init__(self) -> None:
         shares = (self.p_committed, self.p_switcher, self.p_hesitant)
         if any(not 0.0 <= p <= 1.0 for p in shares) or self.p_committed + self.p_switcher > 1.0:
-            raise ValueError("p_committed, p_switcher, p_hesitant: expected shares in [0, 1] "
-                             "with p_committed + p_switcher <= 1")  # fmt: skip
+            raise ValueError(
+                "p_committed, p_switcher, p_hesitant: expected shares in [0, 1] "
+                "with p_committed + p_switcher <= 1"
+            )
         for name in ("speed", "accel", "delay", "threshold", "gain", "switch", "step", "pause"):
             lo, hi = getattr(self, name)
             if not 0.0 < lo <= hi:
@@ -136,11 +138,16 @@ _WALK = "population.speed and population.accel (other walk settings: committed.K
 # section -> {drawn field: the population.* range(s) it is drawn from}
 DRAWN: dict[str, dict[str, str]] = {
     "committed": {"preferred_speed": "population.speed", "max_accel": "population.accel"},
-    "responsive": {"reaction_delay": "population.delay", "threshold": "population.threshold",
-                   "gain": "population.gain", "bias": "population.bias_sd", "walk": _WALK},
+    "responsive": {
+        "reaction_delay": "population.delay",
+        "threshold": "population.threshold",
+        "gain": "population.gain",
+        "bias": "population.bias_sd",
+        "walk": _WALK,
+    },
     "switcher": {"switch_distance": "population.switch", "walk": _WALK},
     "hesitant": {"step_time": "population.step", "pause_time": "population.pause"},
-}  # fmt: skip
+}
 
 
 def bases_from(overrides: Mapping[str, Mapping[str, Any]]) -> Bases:
@@ -229,12 +236,16 @@ def draw(
         kind=kind,
         hesitant=hesitant,
         walk=walk,
-        responsive=replace(b.responsive, reaction_delay=delay, threshold=threshold, gain=gain,
-                           bias=bias, walk=walk) if kind == "responsive" else None,
+        responsive=replace(
+            b.responsive, reaction_delay=delay, threshold=threshold, gain=gain, bias=bias, walk=walk
+        )
+        if kind == "responsive"
+        else None,
         switcher=replace(b.switcher, switch_distance=switch, walk=walk)
-        if kind == "switcher" else None,
+        if kind == "switcher"
+        else None,
         gait=replace(b.hesitant, step_time=step, pause_time=pause) if hesitant else None,
-    )  # fmt: skip
+    )
 
 
 def build(p: Participant) -> HumanInput:

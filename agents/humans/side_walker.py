@@ -69,8 +69,9 @@ class SideWalker:
         for person in self.sides.values():
             person.reset(scene, start, rng)
         st = scene.start(start)
-        sx, sy, _ = stick_pose_scalar(st.tf_map_robot, scene.wrist_xy, st.wrist_yaw,
-                                      scene.stick_length)  # fmt: skip
+        sx, sy, _ = stick_pose_scalar(
+            st.tf_map_robot, scene.wrist_xy, st.wrist_yaw, scene.stick_length
+        )
         self.axis = first_obstacle_axis(scene, sx, sy)
         self._extents = [(ob, obstacle_extent(ob)) for ob in scene.obstacles]
         self.cmd, self._t = (0.0, 0.0), 0.0
@@ -147,8 +148,11 @@ class SideWalker:
         """
         if side is None and self.scene is not None and self.scene.obstacles:
             _, _, ax, ay = self.axis
-            speed = min(max(self.wrist_speed(obs, ax, ay), UNDECIDED_MIN_SPEED),
-                        self.walk.preferred_speed, undecided_speed)  # fmt: skip
+            speed = min(
+                max(self.wrist_speed(obs, ax, ay), UNDECIDED_MIN_SPEED),
+                self.walk.preferred_speed,
+                undecided_speed,
+            )
             tx, ty = speed * ax, speed * ay
         else:
             target = self.sides[side or "left"].read(obs)

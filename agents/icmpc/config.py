@@ -62,20 +62,26 @@ class IcmpcConfig:
 
     def __post_init__(self) -> None:
         _check(self.profile in PROFILES, "profile", f"one of {PROFILES}", self.profile)
-        _check(self.human_velocity in VELOCITY_SOURCES, "human_velocity",
-               f"one of {VELOCITY_SOURCES}", self.human_velocity)  # fmt: skip
+        _check(
+            self.human_velocity in VELOCITY_SOURCES,
+            "human_velocity",
+            f"one of {VELOCITY_SOURCES}",
+            self.human_velocity,
+        )
         for name in ("samples", "horizon"):
             _check(getattr(self, name) >= 1, name, "an integer >= 1", getattr(self, name))
         for name in ("dt", "temperature", "noise_v", "noise_omega", "clearance", "omega_max"):
             _check(getattr(self, name) > 0, name, "a positive number", getattr(self, name))
         _check(0 < self.discount <= 1, "discount", "gamma in (0, 1]", self.discount)
         _check(self.v_min <= self.v_max, "v_max", f"a speed >= v_min = {self.v_min}", self.v_max)
-        _check(self.omega_max * self.dt < math.pi, "omega_max", "omega_max * dt < pi",
-               self.omega_max)  # fmt: skip
+        _check(
+            self.omega_max * self.dt < math.pi, "omega_max", "omega_max * dt < pi", self.omega_max
+        )
         for name in ("w_obs", "w_ent", "w_goal", "stop_base_radius", "stop_object_radius"):
             _check(getattr(self, name) >= 0, name, "a number >= 0", getattr(self, name))
-        _check(self.velocity_window >= 0, "velocity_window", "a duration >= 0 s",
-               self.velocity_window)  # fmt: skip
+        _check(
+            self.velocity_window >= 0, "velocity_window", "a duration >= 0 s", self.velocity_window
+        )
         _check(self.show_rollouts >= 0, "show_rollouts", "an integer >= 0", self.show_rollouts)
 
 

@@ -68,8 +68,12 @@ __all__ = [
 def _check_finite(obs: Observation, measured: bool) -> None:
     """Refuse an observation with NaN or inf before it reaches the memories (winding, velocity)."""
     values: tuple[float, ...] = (
-        *obs.tf_map_robot, *obs.v_robot, obs.wrist_yaw, *obs.tf_map_human, obs.mocap_age,
-    )  # fmt: skip
+        *obs.tf_map_robot,
+        *obs.v_robot,
+        obs.wrist_yaw,
+        *obs.tf_map_human,
+        obs.mocap_age,
+    )
     if measured:
         values += tuple(obs.v_map_human)
     if not all(math.isfinite(v) for v in values):
@@ -240,7 +244,7 @@ class IcmpcAgent:
             tf_obj = np.array(
                 stick_pose_scalar(
                     obs.tf_map_robot, scene.wrist_xy, obs.wrist_yaw, scene.stick_length
-                )  # fmt: skip
+                )
             )
             _, hand = stick_ends(tf_obj, scene.stick_length)
             self.rollout_model.context(scene.wrist_xy, hand, v_h, scene.stick_length)

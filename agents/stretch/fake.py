@@ -67,10 +67,19 @@ def _toward(x: float, target: float, step: float) -> float:
 class FakeLab:
     """A fake robot, a simulated person and a motion-capture stream on one `VirtualClock`."""
 
-    def __init__(self, scene: Scene, start: str, person: HumanInput, *, seed: int = 0,
-                 faults: FaultSchedule | None = None, clock: VirtualClock | None = None,
-                 mocap_config: MocapConfig | None = None, mocap_hz: float = 120.0,
-                 noise: float = 0.001) -> None:  # fmt: skip
+    def __init__(
+        self,
+        scene: Scene,
+        start: str,
+        person: HumanInput,
+        *,
+        seed: int = 0,
+        faults: FaultSchedule | None = None,
+        clock: VirtualClock | None = None,
+        mocap_config: MocapConfig | None = None,
+        mocap_hz: float = 120.0,
+        noise: float = 0.001,
+    ) -> None:
         self.scene, self.person, self.faults = scene, person, faults or FaultSchedule()
         self.clock = clock or VirtualClock()
         self.mocap_config = mocap_config or MocapConfig()
@@ -212,8 +221,14 @@ class FakeLab:
         b, odom = self.robot.base, self.odom
         v = 0.5 * (b.wheels[0] + b.wheels[1])
         w = (b.wheels[1] - b.wheels[0]) / WHEEL_SEPARATION
-        b.status.update(x=float(odom[0]), y=float(odom[1]), theta=float(odom[2]) % (2 * math.pi),
-                        x_vel=v, theta_vel=w, timestamp_pc=t)  # fmt: skip
+        b.status.update(
+            x=float(odom[0]),
+            y=float(odom[1]),
+            theta=float(odom[2]) % (2 * math.pi),
+            x_vel=v,
+            theta_vel=w,
+            timestamp_pc=t,
+        )
         b.status["pose_time_s"] += self._periods["status"]
         for joint in (self.robot.lift, self.robot.arm):
             joint.status["timestamp_pc"] = t

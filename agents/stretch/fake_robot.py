@@ -36,9 +36,16 @@ class FakeBase:
 
     def __init__(self) -> None:
         self.left_wheel, self.right_wheel = FakeStepper(), FakeStepper()
-        self.status: dict[str, Any] = {"timestamp_pc": 0.0, "x": 0.0, "y": 0.0, "theta": 0.0,
-                                       "x_vel": 0.0, "y_vel": 0.0, "theta_vel": 0.0,
-                                       "pose_time_s": 0.0}  # fmt: skip
+        self.status: dict[str, Any] = {
+            "timestamp_pc": 0.0,
+            "x": 0.0,
+            "y": 0.0,
+            "theta": 0.0,
+            "x_vel": 0.0,
+            "y_vel": 0.0,
+            "theta_vel": 0.0,
+            "pose_time_s": 0.0,
+        }
         self.pending: tuple[float, float, float] | None = None
         self.target = (0.0, 0.0)  # wheel speeds (left, right), m/s
         self.wheels = (0.0, 0.0)
@@ -101,8 +108,11 @@ class FakeWristYaw:
         self.status: dict[str, Any] = {"pos": pos, "vel": 0.0}
         lo, hi = STRETCH_WRIST_YAW_LIMITS
         self.soft_motion_limits: dict[str, list[float | None]] = {
-            "collision": [None, None], "user": [None, None], "hard": [lo, hi], "current": [lo, hi]
-        }  # fmt: skip
+            "collision": [None, None],
+            "user": [None, None],
+            "hard": [lo, hi],
+            "current": [lo, hi],
+        }
         self.torque_enabled = True
         self.was_runstopped = False
         self.torque_log: list[tuple[float, bool]] = []
@@ -166,8 +176,13 @@ class FakeRobot:
         self.pimu, self.base = FakePimu(), FakeBase()
         self.lift, self.arm = FakeJoint(0.3), FakeJoint(0.0)
         self.end_of_arm = FakeEndOfArm(0.0)
-        self.status = {"pimu": self.pimu.status, "base": self.base.status, "lift": self.lift.status,
-                       "arm": self.arm.status, "end_of_arm": self.end_of_arm.status}  # fmt: skip
+        self.status = {
+            "pimu": self.pimu.status,
+            "base": self.base.status,
+            "lift": self.lift.status,
+            "arm": self.arm.status,
+            "end_of_arm": self.end_of_arm.status,
+        }
         self.broken: set[str] = set()
         self.startup_ok, self.homed = True, True
         self.started = self.stopped = False
@@ -175,10 +190,15 @@ class FakeRobot:
         self.now = 0.0
 
     def _devices(self) -> dict[str, Any]:
-        return {"pimu": self.pimu, "left_wheel": self.base.left_wheel,
-                "right_wheel": self.base.right_wheel, "lift": self.lift.motor,
-                "arm": self.arm.motor, "end_of_arm": self.end_of_arm,
-                "wrist_yaw": self.end_of_arm.motors["wrist_yaw"]}  # fmt: skip
+        return {
+            "pimu": self.pimu,
+            "left_wheel": self.base.left_wheel,
+            "right_wheel": self.base.right_wheel,
+            "lift": self.lift.motor,
+            "arm": self.arm.motor,
+            "end_of_arm": self.end_of_arm,
+            "wrist_yaw": self.end_of_arm.motors["wrist_yaw"],
+        }
 
     def startup(
         self,

@@ -106,8 +106,15 @@ def build_robot_session(spec: RobotSpec) -> RobotSession:
             raise ConfigError("--mocap: the fake driver streams its own motion capture")
         clock = VirtualClock(speed=spec.speed)
         person = make_human(spec.person, ov)
-        lab = FakeLab(scene, spec.start, person, seed=spec.seed, faults=faults, clock=clock,
-                      mocap_config=mocap_cfg)  # fmt: skip
+        lab = FakeLab(
+            scene,
+            spec.start,
+            person,
+            seed=spec.seed,
+            faults=faults,
+            clock=clock,
+            mocap_config=mocap_cfg,
+        )
         driver: StretchDriver = RehearsalDriver(lab, stretch_cfg, dry_run=spec.dry_run)
     else:
         lasting = sorted({f.kind for f in faults.faults if f.kind in LASTING})
@@ -136,7 +143,7 @@ def build_robot_session(spec: RobotSpec) -> RobotSession:
             "mocap": spec.mocap,
             "person": spec.person if lab else None,
             "inject": list(spec.inject),
-        },  # fmt: skip
+        },
         "stretch": to_dict(stretch_cfg),
         "mocap": to_dict(mocap_cfg),
         "safety": to_dict(safety_cfg),
@@ -144,6 +151,15 @@ def build_robot_session(spec: RobotSpec) -> RobotSession:
         "overrides": ov,
     }
     safety = SafetyLayer(safety_cfg)
-    runner = EpisodeRunner(driver, agent, scene, spec.start, spec.seed, loop=loop,
-                           recorder=recorder, safety=safety, meta=meta)  # fmt: skip
+    runner = EpisodeRunner(
+        driver,
+        agent,
+        scene,
+        spec.start,
+        spec.seed,
+        loop=loop,
+        recorder=recorder,
+        safety=safety,
+        meta=meta,
+    )
     return RobotSession(spec, runner, safety, driver, lab, recorder)

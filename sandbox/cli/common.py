@@ -115,8 +115,13 @@ def check_values(overrides: dict[str, dict[str, Any]]) -> None:
     from agents.stretch.mocap import MocapConfig
     from sandbox.world_config import WorldConfig
 
-    systems: dict[str, Any] = {"world": WorldConfig, "loop": LoopConfig, "safety": SafetyConfig,
-                               "stretch": StretchConfig, "mocap": MocapConfig}  # fmt: skip
+    systems: dict[str, Any] = {
+        "world": WorldConfig,
+        "loop": LoopConfig,
+        "safety": SafetyConfig,
+        "stretch": StretchConfig,
+        "mocap": MocapConfig,
+    }
     for section, values in overrides.items():
         if section in systems:
             apply_overrides(systems[section](), values, section)

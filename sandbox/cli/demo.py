@@ -12,8 +12,12 @@ HELP = "a guided tour of the prior, the likelihood, the entropy and IC-MPC vs Va
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the demo arguments."""
-    p.add_argument("--record", default="recordings", metavar="DIR",
-                   help="folder for the tour's recordings (default: recordings/)")  # fmt: skip
+    p.add_argument(
+        "--record",
+        default="recordings",
+        metavar="DIR",
+        help="folder for the tour's recordings (default: recordings/)",
+    )
     p.add_argument("--no-record", action="store_true", help="do not record the tour's trials")
     p.add_argument("--page", type=int, default=1, help="open the tour at this page (default: 1)")
     add_window_arguments(p)
@@ -32,7 +36,11 @@ def run(args: argparse.Namespace) -> int:
     tour = Tour()
     tour.index = args.page - 1
     opts = AppOptions(
-        record=None if args.no_record else args.record, size=parse_size(args.size),
-        fps=args.fps, frames=args.frames, screenshot=args.screenshot, stats=args.stats,
-    )  # fmt: skip
+        record=None if args.no_record else args.record,
+        size=parse_size(args.size),
+        fps=args.fps,
+        frames=args.frames,
+        screenshot=args.screenshot,
+        stats=args.stats,
+    )
     return App(opts, tour=tour).run()

@@ -57,8 +57,10 @@ def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             session = Session.resume(args.out, name, args.participant)
             current = study_path(args.study)
             if current.is_file() and current.read_text(encoding="utf-8") != session.study.text:
-                print(f"note: {current} changed since this session began; the session follows "
-                      f"its own copy, {session.folder / 'study.toml'}")  # fmt: skip
+                print(
+                    f"note: {current} changed since this session began; the session follows "
+                    f"its own copy, {session.folder / 'study.toml'}"
+                )
             return session
         study = load_study(args.study)
         check_settings(study)
@@ -75,8 +77,10 @@ def run(args: argparse.Namespace) -> int:
     from sandbox.study.pilot import run_auto
 
     if not args.auto and not has_display():
-        raise UsageError("no display for the pilot window: run it where there is a screen, or "
-                         "use --auto for a simulated participant")  # fmt: skip
+        raise UsageError(
+            "no display for the pilot window: run it where there is a screen, or "
+            "use --auto for a simulated participant"
+        )
     session = open_session(args)
     where = session.folder
     step = session.next_step()

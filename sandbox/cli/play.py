@@ -12,8 +12,9 @@ HELP = "open the interactive sandbox: walk the person with the keyboard or a gam
 
 def add_window_arguments(p: argparse.ArgumentParser) -> None:
     """`--frames --screenshot --stats --size --fps` (shared with `demo`)."""
-    p.add_argument("--frames", type=positive_int,
-                   help="run this many frames, then exit (scripts, tests)")  # fmt: skip
+    p.add_argument(
+        "--frames", type=positive_int, help="run this many frames, then exit (scripts, tests)"
+    )
     p.add_argument("--screenshot", metavar="PNG", help="save the last frame as a PNG")
     p.add_argument("--stats", action="store_true", help="print frame-time figures at the end")
     p.add_argument("--size", default="1280x800", help="window size WxH in pixels (1280x800)")
@@ -24,16 +25,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the play arguments."""
     p.add_argument("--scene", default="lab", help="scene name or path to a .toml (default: lab)")
     p.add_argument("--start", default="side", help="start configuration (default: side)")
-    p.add_argument("--robot", default=None,
-                   help="robot controller: icmpc, vanilla, icmpc:paper, straight, stop, teleop "
-                        "(default: icmpc)")  # fmt: skip
-    p.add_argument("--human", default="keyboard",
-                   help="who walks the person: keyboard (keyboard or gamepad, the default) or a "
-                        "simulated person such as committed:left")  # fmt: skip
+    p.add_argument(
+        "--robot",
+        default=None,
+        help="robot controller: icmpc, vanilla, icmpc:paper, straight, stop, teleop "
+        "(default: icmpc)",
+    )
+    p.add_argument(
+        "--human",
+        default="keyboard",
+        help="who walks the person: keyboard (keyboard or gamepad, the default) or a "
+        "simulated person such as committed:left",
+    )
     p.add_argument("--seed", type=seed, default=0, help="episode seed, >= 0 (default: 0)")
     p.add_argument("--max-time", type=positive_float, default=60.0, help="timeout, s (default: 60)")
-    p.add_argument("--record", default="recordings", metavar="DIR",
-                   help="folder for every trial's recording (default: recordings/)")  # fmt: skip
+    p.add_argument(
+        "--record",
+        default="recordings",
+        metavar="DIR",
+        help="folder for every trial's recording (default: recordings/)",
+    )
     p.add_argument("--no-record", action="store_true", help="do not record the trials")
     p.add_argument("--debug", action="store_true", help="record rollouts and every info array")
     add_settings_arguments(p)
@@ -78,19 +89,31 @@ def run(args: argparse.Namespace) -> int:
     prepare_video(args)
     scene = load_scene(args.scene)
     if args.start not in scene.start_names:
-        raise UsageError(f"--start: scene {scene.name!r} has no start {args.start!r}; "
-                         f"expected one of {', '.join(scene.start_names)}")  # fmt: skip
+        raise UsageError(
+            f"--start: scene {scene.name!r} has no start {args.start!r}; "
+            f"expected one of {', '.join(scene.start_names)}"
+        )
     robot = args.robot or ("icmpc" if "icmpc" in AGENTS else "straight")
     if args.robot is None and robot == "icmpc" and len(scene.obstacles) > 1:
         robot = "icmpc:paper"  # the released model knows one obstacle; the paper's knows m
     from sandbox.app import App, AppOptions
 
     opts = AppOptions(
-        scene=args.scene, start=args.start, robot=robot, human=args.human, seed=args.seed,
-        max_time=args.max_time, record=None if args.no_record else args.record,
-        overrides=overrides_from(args), debug=args.debug, size=parse_size(args.size),
-        fps=args.fps, frames=args.frames, screenshot=args.screenshot, stats=args.stats,
-    )  # fmt: skip
+        scene=args.scene,
+        start=args.start,
+        robot=robot,
+        human=args.human,
+        seed=args.seed,
+        max_time=args.max_time,
+        record=None if args.no_record else args.record,
+        overrides=overrides_from(args),
+        debug=args.debug,
+        size=parse_size(args.size),
+        fps=args.fps,
+        frames=args.frames,
+        screenshot=args.screenshot,
+        stats=args.stats,
+    )
     try:
         app = App(opts)
     except (ValueError, KeyError) as exc:

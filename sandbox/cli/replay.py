@@ -17,11 +17,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (meta.json + ticks.jsonl)")
     p.add_argument("--video", metavar="FILE", help="write a .mp4 or .gif instead of a window")
     p.add_argument("--speed", type=positive_float, default=1.0, help="playback speed (default: 1)")
-    p.add_argument("--fps", type=positive_float, default=None,
-                   help="video frames per second (default: 30 for mp4, 12 for gif)")  # fmt: skip
+    p.add_argument(
+        "--fps",
+        type=positive_float,
+        default=None,
+        help="video frames per second (default: 30 for mp4, 12 for gif)",
+    )
     p.add_argument("--size", default=None, help="frame size WxH (1280x800; gif 960x600)")
-    p.add_argument("--overlays", default="belief,planner",
-                   help="belief, planner, model or none (default: belief,planner)")  # fmt: skip
+    p.add_argument(
+        "--overlays",
+        default="belief,planner",
+        help="belief, planner, model or none (default: belief,planner)",
+    )
     p.add_argument("--frames", type=positive_int, help="window: run this many frames, then exit")
 
 
@@ -32,8 +39,10 @@ def _overlays(text: str):  # type: ignore[no-untyped-def]
     names = {s.strip() for s in text.split(",") if s.strip()}
     unknown = names - {"belief", "planner", "model", "none"}
     if unknown:
-        raise UsageError(f"--overlays: unknown {', '.join(sorted(unknown))}; "
-                         "expected belief, planner, model or none")  # fmt: skip
+        raise UsageError(
+            f"--overlays: unknown {', '.join(sorted(unknown))}; "
+            "expected belief, planner, model or none"
+        )
     return Overlays("belief" in names, "planner" in names, 0 if "model" in names else None, False)
 
 

@@ -29,8 +29,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--trials", type=int, default=1, help="run N trials, seeds SEED..SEED+N-1 (default: 1)"
     )
-    p.add_argument("--jobs", type=jobs, default=0,
-                   help="worker processes (default, or 0: one per core)")  # fmt: skip
+    p.add_argument(
+        "--jobs", type=jobs, default=0, help="worker processes (default, or 0: one per core)"
+    )
 
 
 def summary(result: EpisodeResult, spec: TrialSpec) -> dict[str, Any]:

@@ -41,8 +41,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--max-time", type=positive_float, default=60.0, help="timeout per trial, s (default: 60)"
     )
-    p.add_argument("--jobs", type=jobs, default=0,
-                   help="worker processes (default, or 0: one per core)")  # fmt: skip
+    p.add_argument(
+        "--jobs", type=jobs, default=0, help="worker processes (default, or 0: one per core)"
+    )
     p.add_argument(
         "--resume", action="store_true", help="continue a study in DIR; finished trials are kept"
     )
@@ -87,8 +88,11 @@ def run(args: argparse.Namespace) -> int:
     except StudyError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
-        print(f"\ninterrupted; finished trials are kept: continue with the same command and "
-              f"--resume (--out {args.out})", file=sys.stderr)  # fmt: skip
+        print(
+            f"\ninterrupted; finished trials are kept: continue with the same command and "
+            f"--resume (--out {args.out})",
+            file=sys.stderr,
+        )
         return 130
     summary = write_study(run, args.out, notes=_notes(run.config.human))
     _print(summary, args.out)

@@ -30,8 +30,12 @@ from sandbox.study import report, stats
 from sandbox.study.session import FINAL
 from sandbox.study.session_schema import session_shape_problem
 
-SUBSCALE_LABELS = {"warmth": "Warmth", "competence": "Competence",
-                   "discomfort": "Discomfort", "fluency": "Fluency"}  # fmt: skip
+SUBSCALE_LABELS = {
+    "warmth": "Warmth",
+    "competence": "Competence",
+    "discomfort": "Discomfort",
+    "fluency": "Fluency",
+}
 
 
 def load_sessions(root: str | Path) -> list[tuple[Path, dict[str, Any]]]:
@@ -80,8 +84,12 @@ def trial_rows(sessions: list[tuple[Path, dict[str, Any]]], labels: dict[str, st
     rows, missing = [], []
     for k, (folder, data) in enumerate(sessions):
         for t in final_attempts(data):
-            where = {"participant_id": data["participant"], "step": t["step"],
-                     "condition": t["condition"], "start": t["start"]}  # fmt: skip
+            where = {
+                "participant_id": data["participant"],
+                "step": t["step"],
+                "condition": t["condition"],
+                "start": t["start"],
+            }
             run_dir = folder / t["run_dir"] if t.get("run_dir") else None
             try:
                 if run_dir is None:
@@ -90,11 +98,20 @@ def trial_rows(sessions: list[tuple[Path, dict[str, Any]]], labels: dict[str, st
             except (RecordingError, OSError) as exc:
                 missing.append({**where, "run_dir": str(run_dir), "error": str(exc)})
                 continue
-            rows.append({
-                "key": f"{data['participant']}/{t['run_dir']}", "participant": k,
-                "robot": labels[t["condition"]], "status": t["status"], "reason": t["reason"],
-                "block": t["block"], "trial": t["trial"], "recording": str(run_dir), **where, **row,
-            })  # fmt: skip
+            rows.append(
+                {
+                    "key": f"{data['participant']}/{t['run_dir']}",
+                    "participant": k,
+                    "robot": labels[t["condition"]],
+                    "status": t["status"],
+                    "reason": t["reason"],
+                    "block": t["block"],
+                    "trial": t["trial"],
+                    "recording": str(run_dir),
+                    **where,
+                    **row,
+                }
+            )
     return rows, missing
 
 
@@ -139,23 +156,36 @@ def quality(sessions: list[tuple[Path, dict[str, Any]]], missing: list) -> dict[
         planned = [s for s in data["plan"] if s["kind"] == "trial" and s["phase"] == "main"]
         done = {t["step"] for t in final_attempts(data)}
         counts = Counter(t["status"] for t in trials)
-        people.append({
-            "participant_id": data["participant"], "status": data["status"],
-            "order": data["order"], "auto": data.get("auto", False),
-            "main_trials": f"{len(done)}/{len(planned)}",
-            "practice_trials": sum(t["phase"] == "practice" and t["status"] in FINAL
-                                   for t in trials),
-            **{s: counts.get(s, 0) for s in ("repeated", "aborted", "interrupted")},
-            "questionnaires_complete": sum(q["completed"] is not None
-                                           for q in data["questionnaires"]),
-        })  # fmt: skip
+        people.append(
+            {
+                "participant_id": data["participant"],
+                "status": data["status"],
+                "order": data["order"],
+                "auto": data.get("auto", False),
+                "main_trials": f"{len(done)}/{len(planned)}",
+                "practice_trials": sum(
+                    t["phase"] == "practice" and t["status"] in FINAL for t in trials
+                ),
+                **{s: counts.get(s, 0) for s in ("repeated", "aborted", "interrupted")},
+                "questionnaires_complete": sum(
+                    q["completed"] is not None for q in data["questionnaires"]
+                ),
+            }
+        )
         for t in trials:
             if t["status"] in listed:
-                listed[t["status"]].append({
-                    "participant_id": data["participant"], "phase": t["phase"],
-                    "condition": t["condition"], "step": t["step"], "attempt": t["attempt"],
-                    "start": t["start"], "reason": t["reason"], "run_dir": t["run_dir"],
-                })  # fmt: skip
+                listed[t["status"]].append(
+                    {
+                        "participant_id": data["participant"],
+                        "phase": t["phase"],
+                        "condition": t["condition"],
+                        "step": t["step"],
+                        "attempt": t["attempt"],
+                        "start": t["start"],
+                        "reason": t["reason"],
+                        "run_dir": t["run_dir"],
+                    }
+                )
     studies = sorted({d.get("study_sha256", "") for _, d in sessions})
     return {"sessions": people, **listed, "missing_recordings": missing, "study_versions": studies}
 
@@ -196,7 +226,7 @@ def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
             "folder": str(root),
             "conditions": labels,
             "participants": [d["participant"] for _, d in sessions],
-        },  # fmt: skip
+        },
         **summary,
         "subjective": subjective(sessions, labels),
         "quality": quality(sessions, missing),
@@ -240,31 +270,60 @@ def subjective_md(sub: dict[str, Any], names: list[str]) -> list[str]:
 
 
 def _quality_md(q: dict[str, Any], sub: dict[str, Any]) -> list[str]:
-    keys = ["participant_id", "status", "order", "main_trials", "practice_trials", "repeated",
-            "aborted", "interrupted", "questionnaires_complete"]  # fmt: skip
+    keys = [
+        "participant_id",
+        "status",
+        "order",
+        "main_trials",
+        "practice_trials",
+        "repeated",
+        "aborted",
+        "interrupted",
+        "questionnaires_complete",
+    ]
     rows = [[" → ".join(p[k]) if k == "order" else p[k] for k in keys] for p in q["sessions"]]
-    header = ["Participant", "Status", "Order", "Main trials", "Practice trials", "Repeated",
-              "Aborted", "Interrupted", "Questionnaires complete"]  # fmt: skip
+    header = [
+        "Participant",
+        "Status",
+        "Order",
+        "Main trials",
+        "Practice trials",
+        "Repeated",
+        "Aborted",
+        "Interrupted",
+        "Questionnaires complete",
+    ]
     lines = ["## Sessions", "", *_table(header, rows), ""]
     if len(q["study_versions"]) > 1:
-        lines += [f"**The sessions used {len(q['study_versions'])} different versions of the "
-                  "study file** (see each participant's study.toml).", ""]  # fmt: skip
-    for kind, what in (("aborted", "Aborted trials (analysed as failed trials)"),
-                       ("repeated", "Repeated attempts (not analysed)"),
-                       ("interrupted", "Interrupted attempts (not analysed)")):  # fmt: skip
+        lines += [
+            f"**The sessions used {len(q['study_versions'])} different versions of the "
+            "study file** (see each participant's study.toml).",
+            "",
+        ]
+    for kind, what in (
+        ("aborted", "Aborted trials (analysed as failed trials)"),
+        ("repeated", "Repeated attempts (not analysed)"),
+        ("interrupted", "Interrupted attempts (not analysed)"),
+    ):
         items = q[kind]
         lines.append(f"**{what}: {len(items)}**" + (":" if items else ""))
-        lines += [f"- {t['participant_id']} step {t['step']} attempt {t['attempt']} "
-                  f"({t['phase']}, {t['condition'] or 'practice'}, {t['start']}): "
-                  f"{t['reason'] or 'no reason given'}" for t in items]  # fmt: skip
+        lines += [
+            f"- {t['participant_id']} step {t['step']} attempt {t['attempt']} "
+            f"({t['phase']}, {t['condition'] or 'practice'}, {t['start']}): "
+            f"{t['reason'] or 'no reason given'}"
+            for t in items
+        ]
         lines.append("")
     miss = q["missing_recordings"]
     lines.append(f"**Missing or unreadable recordings: {len(miss)}**" + (":" if miss else ""))
     lines += [f"- {m['participant_id']} step {m['step']}: {m['error']}" for m in miss]
     inc = sub["incomplete"]
     lines += ["", f"**Incomplete questionnaires: {len(inc)}**" + (":" if inc else "")]
-    lines += [f"- {i['participant_id']} {i['condition']}: {len(i['missing_items'])} items "
-              f"unanswered ({', '.join(i['missing_items'])})" for i in inc]  # fmt: skip
+    lines += [
+        f"- {i['participant_id']} {i['condition']}: {len(i['missing_items'])} items "
+        f"unanswered ({', '.join(i['missing_items'])})"
+        for i in inc
+    ]
     return lines
 
 
@@ -273,12 +332,26 @@ def report_lines(summary: dict[str, Any]) -> list[str]:
     s, names = summary["study"], list(summary["study"]["conditions"].values())
     n = len(s["participants"])
     lines = [
-        f"# Pilot study `{s['name']}`: {', '.join(names)}", "",
+        f"# Pilot study `{s['name']}`: {', '.join(names)}",
+        "",
         f"{n} participant(s): {', '.join(s['participants'])}; from `{s['folder']}`. "
-        "Final attempts of the main trials only; see Sessions for everything else.", "",
-        "## Objective metrics", "", *report.table_md(summary), "",
-        "## Tests (objective)", "", *report.tests_md(summary), "",
-        "## Subjective measures", "", *subjective_md(summary["subjective"], names), "",
-        *_quality_md(summary["quality"], summary["subjective"]), "", "## Figures", "",
-    ]  # fmt: skip
+        "Final attempts of the main trials only; see Sessions for everything else.",
+        "",
+        "## Objective metrics",
+        "",
+        *report.table_md(summary),
+        "",
+        "## Tests (objective)",
+        "",
+        *report.tests_md(summary),
+        "",
+        "## Subjective measures",
+        "",
+        *subjective_md(summary["subjective"], names),
+        "",
+        *_quality_md(summary["quality"], summary["subjective"]),
+        "",
+        "## Figures",
+        "",
+    ]
     return lines + [f"![{k}]({v})" for k, v in summary["figures"].items()]

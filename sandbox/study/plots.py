@@ -146,8 +146,14 @@ def entropy_over_time(
         top = max(top, float(np.ceil(np.nanmax(mean))))  # m obstacles: up to m bits
         (line,) = ax.plot(t, mean, lw=2, label=f"{name} ({len(series)} trials)")
         sd = np.nan_to_num(sd)
-        ax.fill_between(t, np.maximum(mean - sd, 0.0), np.minimum(mean + sd, top),
-                        color=line.get_color(), alpha=0.2, lw=0)  # fmt: skip
+        ax.fill_between(
+            t,
+            np.maximum(mean - sd, 0.0),
+            np.minimum(mean + sd, top),
+            color=line.get_color(),
+            alpha=0.2,
+            lw=0,
+        )
     ax.axhline(0.1, color="0.5", ls=":", lw=1, label="0.1 bit")
     ax.set_xlim(0, HORIZON_S)
     ax.set_ylim(-0.05, top + 0.05)

@@ -239,8 +239,19 @@ def parse_study(text: str, source: str, name: str) -> Study:
     return _parse(data, source, name, text)
 
 
-TOP_KEYS = ("description", "scene", "starts", "max_time", "seed", "questionnaires", "settings",
-            "practice", "counterbalance", "auto", "conditions")  # fmt: skip
+TOP_KEYS = (
+    "description",
+    "scene",
+    "starts",
+    "max_time",
+    "seed",
+    "questionnaires",
+    "settings",
+    "practice",
+    "counterbalance",
+    "auto",
+    "conditions",
+)
 
 
 def _parse(data: dict[str, Any], source: str, name: str, text: str) -> Study:
@@ -280,9 +291,22 @@ def _parse(data: dict[str, Any], source: str, name: str, text: str) -> Study:
         au.spec("practice_robot", AGENTS, "robot", practice.robot),
     )
     return Study(
-        name, source, description, scene_name, starts, max_time, seed, conditions, practice,
-        scheme, order, quest, settings, auto, text,
-    )  # fmt: skip
+        name,
+        source,
+        description,
+        scene_name,
+        starts,
+        max_time,
+        seed,
+        conditions,
+        practice,
+        scheme,
+        order,
+        quest,
+        settings,
+        auto,
+        text,
+    )
 
 
 def _default_auto_human() -> str:

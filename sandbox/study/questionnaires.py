@@ -59,10 +59,15 @@ def _rosas() -> Questionnaire:
     words = {
         "warmth": ("Feeling", "Happy", "Organic", "Compassionate", "Social", "Emotional"),
         "competence": (
-            "Knowledgeable", "Interactive", "Responsive", "Capable", "Competent", "Reliable",
+            "Knowledgeable",
+            "Interactive",
+            "Responsive",
+            "Capable",
+            "Competent",
+            "Reliable",
         ),
         "discomfort": ("Aggressive", "Awful", "Scary", "Awkward", "Dangerous", "Strange"),
-    }  # fmt: skip
+    }
     items = tuple(
         Item(f"rosas.{w.lower()}", w, "rosas", sub) for sub, ws in words.items() for w in ws
     )
@@ -86,7 +91,7 @@ def _fluency() -> Questionnaire:
         ("contributed", "The robot contributed to the fluency of the collaboration.", False),
         ("committed", "The robot was committed to the success of the team.", False),
         ("important", "The robot had an important contribution to the success of the team.", False),
-    )  # fmt: skip
+    )
     items = tuple(Item(f"fluency.{k}", t, "fluency", "fluency", r) for k, t, r in texts)
     return Questionnaire(
         "fluency",

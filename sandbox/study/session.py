@@ -138,8 +138,9 @@ class Session:
         try:
             text = copy.read_text(encoding="utf-8")
         except FileNotFoundError:
-            raise SessionError(f"{copy}: missing; a session resumes from its own copy of the "
-                               "study") from None  # fmt: skip
+            raise SessionError(
+                f"{copy}: missing; a session resumes from its own copy of the study"
+            ) from None
         except UnicodeDecodeError:
             raise SessionError(f"{copy}: expected the session's study file as UTF-8 text") from None
         study = parse_study(text, str(copy), study_name)
@@ -212,9 +213,10 @@ class Session:
     def successes(self, block: int) -> tuple[int, int]:
         """(successful trials, trials) of the final attempts in a block of the main phase."""
         final = [
-            t for t in self.data["trials"]
+            t
+            for t in self.data["trials"]
             if t["block"] == block and t["phase"] == "main" and t["status"] in FINAL
-        ]  # fmt: skip
+        ]
         return sum(bool(t.get("success")) for t in final), len(final)
 
     # ---- trials -----------------------------------------------------------------------------

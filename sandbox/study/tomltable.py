@@ -27,8 +27,9 @@ class Table:
             raise StudyError(f"{source}: {path or '<top>'}: expected a table, got {value!r}")
         for k in value:
             if keys is not None and k not in keys:
-                raise self.fail(k, f"one of the known keys {', '.join(keys)}", None,
-                                did_you_mean(k, keys))  # fmt: skip
+                raise self.fail(
+                    k, f"one of the known keys {', '.join(keys)}", None, did_you_mean(k, keys)
+                )
         self.value: dict[str, Any] = value
 
     def key(self, name: str) -> str:
@@ -72,16 +73,24 @@ class Table:
             raise self.fail(name, "a non-empty list of names (strings)", v)
         for x in v:
             if x not in allowed:
-                raise self.fail(name, f"names from {', '.join(allowed)}; {x!r} is not one", v,
-                                did_you_mean(x, allowed))  # fmt: skip
+                raise self.fail(
+                    name,
+                    f"names from {', '.join(allowed)}; {x!r} is not one",
+                    v,
+                    did_you_mean(x, allowed),
+                )
         return tuple(v)
 
     def spec(self, name: str, table: dict[str, str], what: str, default: Any = MISSING) -> str:
         v = self.text(name, default)
         if split_spec(v)[0] not in table:
             known = sorted(table)
-            raise self.fail(name, f"a {what} name, one of {', '.join(known)}", v,
-                            did_you_mean(split_spec(v)[0], known))  # fmt: skip
+            raise self.fail(
+                name,
+                f"a {what} name, one of {', '.join(known)}",
+                v,
+                did_you_mean(split_spec(v)[0], known),
+            )
         return v
 
     def table(self, name: str, keys: tuple[str, ...] | None) -> Table:

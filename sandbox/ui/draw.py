@@ -54,8 +54,16 @@ def line(surf: pygame.Surface, colour: Colour, a: Point, b: Point, width: float 
         disc(surf, colour, a, half)
         return
     ox, oy = -dy / n * half, dx / n * half
-    polygon(surf, colour, [(a[0] + ox, a[1] + oy), (b[0] + ox, b[1] + oy),
-                           (b[0] - ox, b[1] - oy), (a[0] - ox, a[1] - oy)])  # fmt: skip
+    polygon(
+        surf,
+        colour,
+        [
+            (a[0] + ox, a[1] + oy),
+            (b[0] + ox, b[1] + oy),
+            (b[0] - ox, b[1] - oy),
+            (a[0] - ox, a[1] - oy),
+        ],
+    )
     disc(surf, colour, a, half)
     disc(surf, colour, b, half)
 

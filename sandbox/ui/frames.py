@@ -48,8 +48,15 @@ class Presenter:
         """True on the frames that redraw and send the side panel regardless (10 Hz at 60 FPS)."""
         return frame_no % PANEL_EVERY == 0
 
-    def present(self, full: bool, frame_no: int, cam: Camera | None, workspace: Workspace,
-                world_rect: pygame.Rect, panel_rect: pygame.Rect) -> None:  # fmt: skip
+    def present(
+        self,
+        full: bool,
+        frame_no: int,
+        cam: Camera | None,
+        workspace: Workspace,
+        world_rect: pygame.Rect,
+        panel_rect: pygame.Rect,
+    ) -> None:
         """Flip the whole window when `full`, else update the workspace (plus `MARGIN_M`,
         clipped to `world_rect`) and, when `panel_due`, `panel_rect`."""
         if full:
@@ -59,8 +66,7 @@ class Presenter:
         ws, m = workspace, MARGIN_M
         x0, y0 = cam.px(ws.x_min - m, ws.y_max + m)
         x1, y1 = cam.px(ws.x_max + m, ws.y_min - m)
-        rects = [pygame.Rect(int(x0), int(y0), int(x1 - x0) + 1, int(y1 - y0) + 1).clip(
-            world_rect)]  # fmt: skip
+        rects = [pygame.Rect(int(x0), int(y0), int(x1 - x0) + 1, int(y1 - y0) + 1).clip(world_rect)]
         if self.panel_due(frame_no):
             rects.append(panel_rect)
         pygame.display.update(rects)
@@ -98,8 +104,10 @@ def frame_stats(work_ms: list[float], period_ms: list[float]) -> str:
     if not work_ms:
         return "no frames"
     w = np.asarray(work_ms[1:] or work_ms)  # the first frame pays for caches
-    text = (f"frames {len(work_ms)}: work per frame median {np.median(w):.2f} ms, "
-            f"p99 {np.percentile(w, 99):.2f} ms, max {w.max():.2f} ms")  # fmt: skip
+    text = (
+        f"frames {len(work_ms)}: work per frame median {np.median(w):.2f} ms, "
+        f"p99 {np.percentile(w, 99):.2f} ms, max {w.max():.2f} ms"
+    )
     if period_ms:
         p = np.asarray(period_ms[1:] or period_ms)
         text += f"; frame period median {np.median(p):.1f} ms, p99 {np.percentile(p, 99):.1f} ms"

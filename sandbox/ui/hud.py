@@ -66,8 +66,13 @@ class Column:
         self.surf, self.rect, self.fonts, self.theme = surf, rect, fonts, theme
         self.x, self.y, self.w = rect.x + 16, rect.y + 12, rect.w - 32
 
-    def text(self, s: str, font: pygame.font.Font | None = None, colour: Colour | None = None,
-             gap: int = 2) -> None:  # fmt: skip
+    def text(
+        self,
+        s: str,
+        font: pygame.font.Font | None = None,
+        colour: Colour | None = None,
+        gap: int = 2,
+    ) -> None:
         """One line of text."""
         img = self.fonts.render(font or self.fonts.normal, s, colour or self.theme.text)
         self.surf.blit(img, (self.x, self.y))
@@ -76,8 +81,9 @@ class Column:
     def heading(self, s: str) -> None:
         """A section heading with a rule above it."""
         self.y += 6
-        pygame.draw.line(self.surf, self.theme.panel_edge, (self.x, self.y),
-                         (self.x + self.w, self.y), 1)  # fmt: skip
+        pygame.draw.line(
+            self.surf, self.theme.panel_edge, (self.x, self.y), (self.x + self.w, self.y), 1
+        )
         self.y += 6
         self.text(s, self.fonts.normal, self.theme.text_dim, 4)
 
@@ -92,8 +98,9 @@ class Column:
         pygame.draw.rect(self.surf, lerp(colour, (255, 255, 255), 0.8), box, border_radius=4)
         frac = 0.0 if vmax <= 0 else float(np.clip(value / vmax, 0.0, 1.0))
         if frac > 0:
-            pygame.draw.rect(self.surf, colour, (box.x, box.y, max(int(bw * frac), 2), 16),
-                             border_radius=4)  # fmt: skip
+            pygame.draw.rect(
+                self.surf, colour, (box.x, box.y, max(int(bw * frac), 2), 16), border_radius=4
+            )
         self.surf.blit(txt, (box.right + 8, self.y + 1))
         self.y += 21
 
@@ -107,9 +114,16 @@ def _floats(value: Any) -> list[float]:
         return []
 
 
-def draw_panel(surf: pygame.Surface, rect: pygame.Rect, fonts: Fonts, hud: HudState,
-               info: Mapping[str, Any], trace: EntropyTrace, overlays: Overlays,
-               theme: Theme = THEME) -> None:  # fmt: skip
+def draw_panel(
+    surf: pygame.Surface,
+    rect: pygame.Rect,
+    fonts: Fonts,
+    hud: HudState,
+    info: Mapping[str, Any],
+    trace: EntropyTrace,
+    overlays: Overlays,
+    theme: Theme = THEME,
+) -> None:
     """The side panel: header, belief, planner, tuning, trials."""
     pygame.draw.rect(surf, theme.panel, rect)
     pygame.draw.line(surf, theme.panel_edge, rect.topleft, rect.bottomleft, 2)
@@ -206,8 +220,9 @@ def _planner(col: Column, info: Mapping[str, Any]) -> None:
         col.text("   ".join(extra), col.fonts.small, th.text)
 
 
-def draw_help(surf: pygame.Surface, fonts: Fonts, rows: Sequence[tuple[str, str]],
-              theme: Theme = THEME) -> pygame.Rect:  # fmt: skip
+def draw_help(
+    surf: pygame.Surface, fonts: Fonts, rows: Sequence[tuple[str, str]], theme: Theme = THEME
+) -> pygame.Rect:
     """A centred box listing every key; returns its rectangle."""
     line_h = fonts.normal.get_linesize() + 2
     w = min(surf.get_width() - 40, 900)
@@ -226,8 +241,14 @@ def draw_help(surf: pygame.Surface, fonts: Fonts, rows: Sequence[tuple[str, str]
     return rect
 
 
-def draw_banner(surf: pygame.Surface, area: pygame.Rect, fonts: Fonts, outcome: Outcome,
-                hint: str, theme: Theme = THEME) -> pygame.Rect:  # fmt: skip
+def draw_banner(
+    surf: pygame.Surface,
+    area: pygame.Rect,
+    fonts: Fonts,
+    outcome: Outcome,
+    hint: str,
+    theme: Theme = THEME,
+) -> pygame.Rect:
     """The outcome of a trial across the top of the world view."""
     ok = outcome.success
     head = f"Goal reached in {outcome.t:.1f} s" if ok else f"{outcome.kind.replace('_', ' ')}"
@@ -264,8 +285,15 @@ def wrap(font: pygame.font.Font, text: str, width: int) -> list[str]:
     return lines
 
 
-def draw_caption(surf: pygame.Surface, area: pygame.Rect, fonts: Fonts, title: str, body: str,
-                 footer: str, theme: Theme = THEME) -> pygame.Rect:  # fmt: skip
+def draw_caption(
+    surf: pygame.Surface,
+    area: pygame.Rect,
+    fonts: Fonts,
+    title: str,
+    body: str,
+    footer: str,
+    theme: Theme = THEME,
+) -> pygame.Rect:
     """The tour's caption box along the bottom of the world view."""
     w = area.w - 32
     lines = wrap(fonts.normal, body, w - 40)
@@ -282,8 +310,13 @@ def draw_caption(surf: pygame.Surface, area: pygame.Rect, fonts: Fonts, title: s
     return rect
 
 
-def draw_notices(surf: pygame.Surface, area: pygame.Rect, fonts: Fonts, notices: Sequence[str],
-                 theme: Theme = THEME) -> None:  # fmt: skip
+def draw_notices(
+    surf: pygame.Surface,
+    area: pygame.Rect,
+    fonts: Fonts,
+    notices: Sequence[str],
+    theme: Theme = THEME,
+) -> None:
     """Short-lived messages (a pad plugged in, a screenshot saved) at the world view's bottom."""
     y = area.bottom - 12
     for text in reversed(list(notices)[-3:]):

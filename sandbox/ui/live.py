@@ -45,8 +45,16 @@ def controller_cycle(first: str) -> list[str]:
 class LiveTrial:
     """The current trial and the session's history of trials."""
 
-    def __init__(self, settings: TrialSettings, scene: Scene, hub: InputHub, tuner: Tuner,
-                 robot: str, start: str, human: str) -> None:  # fmt: skip
+    def __init__(
+        self,
+        settings: TrialSettings,
+        scene: Scene,
+        hub: InputHub,
+        tuner: Tuner,
+        robot: str,
+        start: str,
+        human: str,
+    ) -> None:
         self.settings, self.scene, self.hub, self.tuner = settings, scene, hub, tuner
         self.robot, self.start, self.human = robot, start, human
         self.cycle = controller_cycle(robot)
@@ -79,8 +87,9 @@ class LiveTrial:
         self.tuner.apply_to(wrapped)
         return wrapped
 
-    def begin(self, robot: str | None = None, start: str | None = None,
-              human: str | None = None) -> None:  # fmt: skip
+    def begin(
+        self, robot: str | None = None, start: str | None = None, human: str | None = None
+    ) -> None:
         """End the current trial (recorded as aborted) and start a new one; take its first tick.
 
         Raises whatever building or resetting the trial raises (e.g. ValueError for the
@@ -91,10 +100,17 @@ class LiveTrial:
         agent = self._make_agent(robot)
         s = self.settings
         live_person = human in KEYBOARD
-        spec = TrialSpec(scene=s.scene, start=start, robot=robot,
-                         human="keyboard" if live_person else human, seed=s.seed,
-                         max_time=s.max_time, out=s.record, overrides=s.overrides,
-                         debug=s.debug)  # fmt: skip
+        spec = TrialSpec(
+            scene=s.scene,
+            start=start,
+            robot=robot,
+            human="keyboard" if live_person else human,
+            seed=s.seed,
+            max_time=s.max_time,
+            out=s.record,
+            overrides=s.overrides,
+            debug=s.debug,
+        )
         person = HubHuman(self.hub) if live_person else None
         runner = build_trial(spec, scene=self.scene, agent=agent, human=person)
         runner.reset()

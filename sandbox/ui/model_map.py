@@ -103,8 +103,15 @@ class ModelOverlay:
         self._surf: pygame.Surface | None = None
         self._origin = (0, 0)
 
-    def draw(self, surf: pygame.Surface, cam: Camera, scene: Scene, model: str, strategy: int,
-             colour: Colour) -> None:  # fmt: skip
+    def draw(
+        self,
+        surf: pygame.Surface,
+        cam: Camera,
+        scene: Scene,
+        model: str,
+        strategy: int,
+        colour: Colour,
+    ) -> None:
         """Blit the cached map (rebuilt when scene, model, strategy or camera change)."""
         key = (id(scene), scene.name, model, strategy, cam)
         if key != self._key or self._surf is None:
@@ -112,8 +119,9 @@ class ModelOverlay:
             self._key = key
         surf.blit(self._surf, self._origin)
 
-    def _build(self, cam: Camera, scene: Scene, model: str, strategy: int,
-               colour: Colour) -> tuple[pygame.Surface, tuple[int, int]]:  # fmt: skip
+    def _build(
+        self, cam: Camera, scene: Scene, model: str, strategy: int, colour: Colour
+    ) -> tuple[pygame.Surface, tuple[int, int]]:
         ws = scene.workspace
         cell = max(CELL_PX / cam.scale, 0.01)
         f = sample_field(scene, model, strategy, cell)
@@ -137,6 +145,12 @@ class ModelOverlay:
                 continue
             a = cam.px(*(p - half * d))
             b = cam.px(*(p + half * d))
-            draw.arrow(out, grey, (a[0] - off[0], a[1] - off[1]), (b[0] - off[0], b[1] - off[1]),
-                       width=1.5, head=max(0.05 * cam.scale, 5.0))  # fmt: skip
+            draw.arrow(
+                out,
+                grey,
+                (a[0] - off[0], a[1] - off[1]),
+                (b[0] - off[0], b[1] - off[1]),
+                width=1.5,
+                head=max(0.05 * cam.scale, 5.0),
+            )
         return out, (int(round(x0)), int(round(y1)))

@@ -18,8 +18,10 @@ def _lines(app: PilotApp, rows: list[tuple[str, str]], y0: float | None = None) 
     surf, f = app.surface, app.fonts
     fonts = {"huge": f.huge, "large": f.large, "normal": f.normal, "small": f.small}
     w, h = surf.get_size()
-    imgs = [f.render(fonts[size], text, THEME.text_dim if size == "small" else THEME.text)
-            for size, text in rows]  # fmt: skip
+    imgs = [
+        f.render(fonts[size], text, THEME.text_dim if size == "small" else THEME.text)
+        for size, text in rows
+    ]
     total = sum(i.get_height() + 18 for i in imgs)
     y = (h - total) / 2 if y0 is None else y0
     for img in imgs:
@@ -58,12 +60,15 @@ def _successes(app: PilotApp) -> None:
     ok, n = app.session.successes(step.block)
     app.surface.fill(THEME.floor)
     word = "trial" if n == 1 else "trials"
-    _lines(app, [
-        ("huge", f"You succeeded in {ok} of {n} {word}."),
-        ("normal", ""),
-        ("normal", "Next: a few questions about the robot you just worked with."),
-        ("normal", PRESS_CONTINUE),
-    ])  # fmt: skip
+    _lines(
+        app,
+        [
+            ("huge", f"You succeeded in {ok} of {n} {word}."),
+            ("normal", ""),
+            ("normal", "Next: a few questions about the robot you just worked with."),
+            ("normal", PRESS_CONTINUE),
+        ],
+    )
 
 
 def _done(app: PilotApp) -> None:

@@ -188,8 +188,9 @@ class QuestionnaireScreen:
         bar = pygame.Rect(40, 50, int((w - 80) * done / max(len(self.items), 1)), 4)
         pygame.draw.rect(surf, t.goal, bar)
 
-    def _centre(self, surf: pygame.Surface, font: pygame.font.Font, text: str, y: int,
-                dim: bool = False) -> None:  # fmt: skip
+    def _centre(
+        self, surf: pygame.Surface, font: pygame.font.Font, text: str, y: int, dim: bool = False
+    ) -> None:
         s = self.fonts.render(font, text, THEME.text_dim if dim else THEME.text)
         surf.blit(s, s.get_rect(center=(surf.get_width() // 2, y)))
 

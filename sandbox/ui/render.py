@@ -162,15 +162,17 @@ class WorldRenderer:
         edge = th.wall if ws.walls else th.marking
         pygame.draw.rect(surf, edge, rect.inflate(4, 4), max(3, round(0.03 * cam.scale)))
         for wall in scene.walls:
-            draw.line(surf, th.wall, cam.px(*wall.a), cam.px(*wall.b),
-                      max(cam.length(wall.thickness), 2))  # fmt: skip
+            draw.line(
+                surf, th.wall, cam.px(*wall.a), cam.px(*wall.b), max(cam.length(wall.thickness), 2)
+            )
         for ob in scene.obstacles:
             if ob.kind == "circle":
                 c = cam.px(*ob.centre)
                 draw.disc(surf, th.obstacle, c, cam.length(ob.radius), th.obstacle_edge)
             else:
-                draw.polygon(surf, th.obstacle, [cam.px(*p) for p in ob.outline()],
-                             th.obstacle_edge)  # fmt: skip
+                draw.polygon(
+                    surf, th.obstacle, [cam.px(*p) for p in ob.outline()], th.obstacle_edge
+                )
         self._draw_goal(surf, scene, cam)
 
     def _draw_goal(self, surf: pygame.Surface, scene: Scene, cam: Camera) -> None:
@@ -211,8 +213,12 @@ class WorldRenderer:
         surf.set_clip(pygame.Rect(left, top, w, h))
         try:
             if len(view.trail) > 1:
-                draw.polyline(surf, lerp(self.theme.stick, self.theme.floor, 0.45),
-                              cam.px_array(np.asarray(view.trail)), 3)  # fmt: skip
+                draw.polyline(
+                    surf,
+                    lerp(self.theme.stick, self.theme.floor, 0.45),
+                    cam.px_array(np.asarray(view.trail)),
+                    3,
+                )
             if tick is not None:
                 info = tick.info
                 if ov.planner:
@@ -225,8 +231,7 @@ class WorldRenderer:
 
     def _draw_team(self, surf: pygame.Surface, cam: Camera, scene: Scene, tick: Tick) -> None:
         th, obs = self.theme, tick.obs
-        obj = stick_pose_scalar(obs.tf_map_robot, scene.wrist_xy, obs.wrist_yaw,
-                                scene.stick_length)  # fmt: skip
+        obj = stick_pose_scalar(obs.tf_map_robot, scene.wrist_xy, obs.wrist_yaw, scene.stick_length)
         half = 0.5 * scene.stick_length
         s, c = math.sin(obj[2]), math.cos(obj[2])
         wrist = (obj[0] - half * s, obj[1] + half * c)
@@ -241,8 +246,9 @@ class WorldRenderer:
         )
         draw.line(surf, th.person_edge, body, nose, max(cam.length(0.04), 3))
         self._draw_robot(surf, cam, obs.tf_map_robot, wrist)
-        draw.line(surf, th.stick_edge, cam.px(*wrist), cam.px(*hand),
-                  max(cam.length(STICK_WIDTH) + 2, 4))  # fmt: skip
+        draw.line(
+            surf, th.stick_edge, cam.px(*wrist), cam.px(*hand), max(cam.length(STICK_WIDTH) + 2, 4)
+        )
         draw.line(surf, th.stick, cam.px(*wrist), cam.px(*hand), max(cam.length(STICK_WIDTH), 3))
         draw.disc(surf, th.stick_edge, cam.px(obj[0], obj[1]), max(cam.length(0.025), 3))
         for end in (wrist, hand):
@@ -268,16 +274,26 @@ class WorldRenderer:
             (-hl, hw),
         ]
         draw.polygon(surf, th.robot, [to_map(*p) for p in outline], th.robot_edge)
-        draw.polygon(surf, th.robot_accent, [to_map(hl - 0.03, 0.0), to_map(hl - 0.13, 0.07),
-                                             to_map(hl - 0.13, -0.07)])  # fmt: skip
+        draw.polygon(
+            surf,
+            th.robot_accent,
+            [to_map(hl - 0.03, 0.0), to_map(hl - 0.13, 0.07), to_map(hl - 0.13, -0.07)],
+        )
         mast = (-0.02, 0.06)
-        draw.polygon(surf, th.arm, [to_map(mast[0] + dx, mast[1] + dy) for dx, dy in
-                                    ((-0.04, -0.04), (0.04, -0.04), (0.04, 0.04), (-0.04, 0.04))],
-                     th.robot_edge)  # fmt: skip
+        draw.polygon(
+            surf,
+            th.arm,
+            [
+                to_map(mast[0] + dx, mast[1] + dy)
+                for dx, dy in ((-0.04, -0.04), (0.04, -0.04), (0.04, 0.04), (-0.04, 0.04))
+            ],
+            th.robot_edge,
+        )
         draw.line(surf, th.arm, to_map(*mast), cam.px(*wrist), max(cam.length(0.045), 3))
 
-    def _draw_planner(self, surf: pygame.Surface, cam: Camera, tick: Tick,
-                      info: Mapping[str, Any], plan_dt: float) -> None:  # fmt: skip
+    def _draw_planner(
+        self, surf: pygame.Surface, cam: Camera, tick: Tick, info: Mapping[str, Any], plan_dt: float
+    ) -> None:
         th = self.theme
         ro = _array(info.get("rollouts_xy"), 3)
         if ro is not None and ro.shape[-1] == 2 and len(ro):
@@ -312,8 +328,9 @@ class WorldRenderer:
                 draw.disc(surf, th.human_pred, (p[0], p[1]), 3)
             draw.ring(surf, th.human_pred, (px[-1][0], px[-1][1]), 6, 2)
 
-    def _draw_belief(self, surf: pygame.Surface, cam: Camera, scene: Scene,
-                     info: Mapping[str, Any]) -> None:  # fmt: skip
+    def _draw_belief(
+        self, surf: pygame.Surface, cam: Camera, scene: Scene, info: Mapping[str, Any]
+    ) -> None:
         post = info.get("posterior")
         m = len(scene.obstacles)
         if post is None or m == 0:

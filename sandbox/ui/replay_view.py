@@ -62,7 +62,7 @@ class ReplayPainter:
                 (k.label, k.text(float(tick.info[f"tune_{k.field}"])), False)
                 for k in KNOBS
                 if f"tune_{k.field}" in tick.info
-            ],  # fmt: skip
+            ],
         )
         draw_panel(surf, self.panel_rect, self.fonts, hud, tick.info, trace, overlays)
         if tick.outcome is not None:
@@ -88,8 +88,13 @@ class ReplayPainter:
 class ReplayApp:
     """The replay window; `frame()` is one paced frame, as in the live app."""
 
-    def __init__(self, track: ReplayTrack, size: tuple[int, int] = (1280, 800), fps: int = 60,
-                 overlays: Overlays | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        track: ReplayTrack,
+        size: tuple[int, int] = (1280, 800),
+        fps: int = 60,
+        overlays: Overlays | None = None,
+    ) -> None:
         for module in (pygame.display, pygame.font, pygame.joystick):
             module.init()  # no audio: the sandbox is silent
         self.screen = pygame.display.set_mode(size, pygame.RESIZABLE)
@@ -184,8 +189,13 @@ class ReplayApp:
         return 0
 
 
-def video_frames(track: ReplayTrack, size: tuple[int, int], fps: float, speed: float = 1.0,
-                 overlays: Overlays | None = None) -> Iterator[pygame.Surface]:  # fmt: skip
+def video_frames(
+    track: ReplayTrack,
+    size: tuple[int, int],
+    fps: float,
+    speed: float = 1.0,
+    overlays: Overlays | None = None,
+) -> Iterator[pygame.Surface]:
     """Surfaces of the recording at `fps` frames per second of video, `speed` x real time."""
     pygame.font.init()
     painter = ReplayPainter(track, size)
@@ -200,9 +210,14 @@ def video_frames(track: ReplayTrack, size: tuple[int, int], fps: float, speed: f
         yield surf
 
 
-def write_video(track: ReplayTrack, path: str, size: tuple[int, int] = (1280, 800),
-                fps: float | None = None, speed: float = 1.0,
-                overlays: Overlays | None = None) -> int:  # fmt: skip
+def write_video(
+    track: ReplayTrack,
+    path: str,
+    size: tuple[int, int] = (1280, 800),
+    fps: float | None = None,
+    speed: float = 1.0,
+    overlays: Overlays | None = None,
+) -> int:
     """Write the replay to `path` (.mp4 or .gif); returns the number of frames written."""
     suffix = Path(path).suffix.lower()
     folder = Path(path).parent
@@ -217,8 +232,14 @@ def write_video(track: ReplayTrack, path: str, size: tuple[int, int] = (1280, 80
     return _write_ffmpeg(track, path, size, fps or 30.0, speed, overlays)
 
 
-def _write_gif(track: ReplayTrack, path: str, size: tuple[int, int], fps: float, speed: float,
-               overlays: Overlays | None) -> int:  # fmt: skip
+def _write_gif(
+    track: ReplayTrack,
+    path: str,
+    size: tuple[int, int],
+    fps: float,
+    speed: float,
+    overlays: Overlays | None,
+) -> int:
     from PIL import Image
 
     images = []
@@ -227,8 +248,14 @@ def _write_gif(track: ReplayTrack, path: str, size: tuple[int, int], fps: float,
         images.append(
             rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
         )
-    images[0].save(path, save_all=True, append_images=images[1:], loop=0,
-                   duration=round(1000 / fps), optimize=False)  # fmt: skip
+    images[0].save(
+        path,
+        save_all=True,
+        append_images=images[1:],
+        loop=0,
+        duration=round(1000 / fps),
+        optimize=False,
+    )
     return len(images)
 
 
@@ -242,8 +269,14 @@ def ffmpeg_exe() -> str | None:
         return shutil.which("ffmpeg")
 
 
-def _write_ffmpeg(track: ReplayTrack, path: str, size: tuple[int, int], fps: float,
-                  speed: float, overlays: Overlays | None) -> int:  # fmt: skip
+def _write_ffmpeg(
+    track: ReplayTrack,
+    path: str,
+    size: tuple[int, int],
+    fps: float,
+    speed: float,
+    overlays: Overlays | None,
+) -> int:
     exe = ffmpeg_exe()
     if exe is None:
         raise RuntimeError(
@@ -251,9 +284,32 @@ def _write_ffmpeg(track: ReplayTrack, path: str, size: tuple[int, int], fps: flo
             "install ffmpeg; or write a .gif"
         )
     w, h = size
-    cmd = [exe, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
-           "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-", "-an", "-vcodec", "libx264",
-           "-pix_fmt", "yuv420p", "-crf", "20", "-preset", "veryfast", path]  # fmt: skip
+    cmd = [
+        exe,
+        "-y",
+        "-loglevel",
+        "error",
+        "-f",
+        "rawvideo",
+        "-pix_fmt",
+        "rgb24",
+        "-s",
+        f"{w}x{h}",
+        "-r",
+        f"{fps:g}",
+        "-i",
+        "-",
+        "-an",
+        "-vcodec",
+        "libx264",
+        "-pix_fmt",
+        "yuv420p",
+        "-crf",
+        "20",
+        "-preset",
+        "veryfast",
+        path,
+    ]
     n = 0
     with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
         assert proc.stdin is not None and proc.stderr is not None

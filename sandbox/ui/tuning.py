@@ -101,8 +101,9 @@ class Tuner:
         """Back to the config the trial was built with (`defaults`)."""
         self.changes.clear()
         if tunable(agent) and defaults is not None:
-            apply(agent, {k.field: getattr(defaults, k.field) for k in KNOBS
-                          if not locked(agent, k)})  # fmt: skip
+            apply(
+                agent, {k.field: getattr(defaults, k.field) for k in KNOBS if not locked(agent, k)}
+            )
         return "tuning reset to the defaults"
 
     def apply_to(self, agent: Any) -> None:
@@ -116,16 +117,20 @@ class Tuner:
         if not tunable(agent):
             return [("(none)", "this controller has no live tuning", False)]
         cfg = getattr(agent, "inner", agent).config
-        return [(k.label, k.text(float(getattr(cfg, k.field))), i == self.index)
-                for i, k in enumerate(KNOBS)]  # fmt: skip
+        return [
+            (k.label, k.text(float(getattr(cfg, k.field))), i == self.index)
+            for i, k in enumerate(KNOBS)
+        ]
 
 
 def apply(agent: Any, changes: dict[str, float]) -> None:
     """Send `changes` to the agent's `retune` (ints for integer knobs)."""
     if not changes:
         return
-    typed = {f: (int(v) if any(k.field == f and k.integer for k in KNOBS) else v)
-             for f, v in changes.items()}  # fmt: skip
+    typed = {
+        f: (int(v) if any(k.field == f and k.integer for k in KNOBS) else v)
+        for f, v in changes.items()
+    }
     getattr(agent, "inner", agent).retune(**typed)
 
 
