@@ -4,6 +4,9 @@ A spec is `NAME` or `NAME:VARIANT`. Each name maps to a factory `"module:functio
 only when used, called as `factory(variant, overrides)` where `overrides` is the dict of
 `--set SECTION.KEY=VALUE` settings by section. The laptop side registers its own entries
 (keyboard, joystick, teleop pads) with `register_agent` / `register_human`.
+
+`SECTIONS` maps every settings section to its config class. Adding a controller with settings
+is one entry in `AGENTS`, one in `SECTIONS` and its config class.
 """
 
 from __future__ import annotations
@@ -34,8 +37,29 @@ HUMANS: dict[str, str] = {
 }
 
 
-# settings sections that belong to the loop, not to a named controller or person
-SYSTEM_SECTIONS = ("world", "loop", "safety", "stretch", "mocap")
+# Every settings section (`--set SECTION.KEY=VALUE`, `[SECTION]` of a --config file) and its
+# config class, "module:Class", imported only when checked. Nothing else lists sections: the
+# CLI, the study and pilot files and the checks read this table. A controller or a person with
+# settings has its section here under its registry name.
+SECTIONS: dict[str, str] = {
+    # the loop, the simulated world and the robot's hardware
+    "world": "sandbox.world_config:WorldConfig",
+    "loop": "agents.runner:LoopConfig",
+    "safety": "agents.safety:SafetyConfig",
+    "stretch": "agents.stretch.driver:StretchConfig",
+    "mocap": "agents.stretch.mocap:MocapConfig",
+    # controllers
+    "icmpc": "agents.icmpc.config:IcmpcConfig",
+    "vanilla": "agents.icmpc.config:IcmpcConfig",
+    "straight": "agents.baselines.simple:StraightConfig",
+    "teleop": "agents.baselines.teleop:TeleopConfig",
+    # simulated people
+    "committed": "agents.humans.walking:CommittedConfig",
+    "responsive": "agents.humans.responsive:ResponsiveConfig",
+    "switcher": "agents.humans.switcher:SwitcherConfig",
+    "hesitant": "agents.humans.hesitant:HesitantConfig",
+    "population": "agents.humans.population:PopulationConfig",
+}
 
 
 class UnknownNameError(ValueError):
@@ -64,8 +88,7 @@ def _resolve(table: dict[str, str], spec: str, what: str) -> Callable[..., Any]:
         raise UnknownNameError(
             f"unknown {what} {spec!r}; expected one of: {', '.join(sorted(table))}"
         )
-    module, _, func = table[name].partition(":")
-    return getattr(importlib.import_module(module), func)
+    return _load(table[name])
 
 
 def make_agent(spec: str, overrides: Overrides | None = None) -> Agent:
@@ -80,6 +103,24 @@ def make_human(spec: str, overrides: Overrides | None = None) -> HumanInput:
     return factory(split_spec(spec)[1], overrides or {})
 
 
+def _load(target: str) -> Any:
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def section_config(section: str, overrides: Overrides | None = None, base: Any = None) -> Any:
+    """The config of settings section `section`: `base` (default: the class's defaults) with
+    the section's overrides applied.
+
+    Raises:
+        ConfigError: an unknown key or a value of the wrong type, naming `section.key`.
+    """
+    from agents.config import apply_overrides
+
+    cfg = base if base is not None else _load(SECTIONS[section])()
+    return apply_overrides(cfg, (overrides or {}).get(section), section)
+
+
 def check_sections(overrides: Overrides, source: str = "--set") -> None:
     """Refuse a settings section that nothing reads (`icmpx.samples=1` is a typo, not a no-op).
 
@@ -90,7 +131,7 @@ def check_sections(overrides: Overrides, source: str = "--set") -> None:
 
     from agents.config import ConfigError
 
-    known = sorted({*SYSTEM_SECTIONS, *AGENTS, *HUMANS})
+    known = sorted(SECTIONS)
     for section in overrides:
         if section not in known:
             close = difflib.get_close_matches(section, known, n=1, cutoff=0.6)
@@ -99,3 +140,16 @@ def check_sections(overrides: Overrides, source: str = "--set") -> None:
                 f"{source}: {section}: unknown settings section; expected one of "
                 f"{', '.join(known)}{hint}"
             )
+
+
+def check_values(overrides: Overrides) -> None:
+    """Build the config of every section the settings name, whether this run uses it or not,
+    so that a bad value is an error now instead of going unnoticed (`--set icmpc.samples=abc`
+    with `--robot stop`). Each section is checked on its own; what sections say to each other
+    (a population refusing a trait it draws) is checked where they are used.
+
+    Raises:
+        ConfigError: naming the section, the key and what was expected.
+    """
+    for section in overrides:
+        section_config(section, overrides)

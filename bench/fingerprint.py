@@ -83,7 +83,8 @@ class _Hasher:
 
 def fingerprint(robot: str, human: str, start: str, seed: int, max_time: float) -> str:
     """`ROBOT HUMAN START SEED OUTCOME TICKS HASH` of one trial, recorded nowhere."""
-    from sandbox.trial import TrialSpec, build_trial
+    from agents.spec import TrialSpec
+    from sandbox.trial import build_trial
 
     spec = TrialSpec(robot=robot, human=human, start=start, seed=seed, max_time=max_time, out=None)
     runner = build_trial(spec)

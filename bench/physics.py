@@ -25,7 +25,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sandbox.trial import TrialSpec, build_trial  # noqa: E402
+from agents.spec import TrialSpec  # noqa: E402
+from sandbox.trial import build_trial  # noqa: E402
 
 
 def one_run(spec: TrialSpec) -> tuple[float, int, str]:

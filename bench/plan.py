@@ -121,7 +121,8 @@ def lab_trial(
     """One lab trial: (outcome, side passed, most entropy after passing, how near the stick
     came to the goal centre in m, whether it counts)."""
     from agents.geometry import segment_distance
-    from sandbox.trial import TrialSpec, build_trial
+    from agents.spec import TrialSpec
+    from sandbox.trial import build_trial
 
     spec = TrialSpec(
         scene=scene,

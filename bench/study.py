@@ -21,8 +21,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sandbox.study.study import StudyConfig, run_study  # noqa: E402
-from sandbox.study.writeup import write_study  # noqa: E402
+from sandbox.simstudy.study import StudyConfig, run_study  # noqa: E402
+from sandbox.simstudy.writeup import write_study  # noqa: E402
 
 
 def _mib(kib: int) -> float:

@@ -14,7 +14,7 @@ import numpy as np
 
 from agents.recording import Recording, RecordingError
 from agents.types import HumanCommand, Observation, Outcome, RobotCommand, Tick
-from sandbox.study.recorded import scene_of
+from sandbox.analysis.recorded import scene_of
 from scenes.model import Scene
 
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -28,7 +27,7 @@ from scenes.model import (
     Workspace,
     did_you_mean,
 )
-from scenes.toml_table import MISSING, TomlTable, is_number, toml_error
+from scenes.toml_table import MISSING, Table, is_number, read_toml
 
 __all__ = [
     "SCENE_DIR",
@@ -60,7 +59,7 @@ def _obstacle(source: str, raw: Any, path: str) -> Obstacle:
     if not isinstance(kind, str) or kind not in OBSTACLE_KEYS:
         hint = did_you_mean(kind, OBSTACLE_KEYS) if isinstance(kind, str) else ""
         raise SceneError(source, f"{path}.kind", f"one of {kinds}", kind, hint)
-    t = TomlTable(source, raw, path, OBSTACLE_KEYS[kind])
+    t = Table(source, raw, path, OBSTACLE_KEYS[kind], error=SceneError)
     if kind == "box":
         centre = t.vector("centre", "[x, y]", unit="m")
         size = t.vector("size", "[width, height]", unit="m")
@@ -73,7 +72,7 @@ def _obstacle(source: str, raw: Any, path: str) -> Obstacle:
     return _polygon(t)
 
 
-def _polygon(t: TomlTable) -> Obstacle:
+def _polygon(t: Table) -> Obstacle:
     what = "[[x, y], ...], at least 3 points (m), convex"
     raw = t.get("vertices", MISSING, what)
     if not isinstance(raw, list) or len(raw) < 3:
@@ -102,7 +101,7 @@ def _polygon(t: TomlTable) -> Obstacle:
     return Obstacle("polygon", (cx, cy), vertices=tuple((float(x), float(y)) for x, y in v))
 
 
-def _start(starts: TomlTable, name: Any) -> Start:
+def _start(starts: Table, name: Any) -> Start:
     if not (isinstance(name, str) and START_NAME.match(name)):
         what = "a start name of letters, digits, '_' or '-' that begins with a letter"
         raise starts.fail(str(name), what, name)
@@ -126,7 +125,7 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     Raises:
         SceneError: the first problem found, naming `source`, the key path and what was expected.
     """
-    top = TomlTable(source, data, "", TOP_KEYS)
+    top = Table(source, data, "", TOP_KEYS, error=SceneError)
     ws = top.table("workspace", ("x", "y", "walls"))
     x = ws.vector("x", "[min, max]", unit="m")
     y = ws.vector("y", "[min, max]", unit="m")
@@ -175,7 +174,7 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
 
 
 def _wall(source: str, raw: Any, path: str) -> Wall:
-    t = TomlTable(source, raw, path, ("a", "b", "thickness"))
+    t = Table(source, raw, path, ("a", "b", "thickness"), error=SceneError)
     a, b = t.vector("a", "[x, y]", unit="m"), t.vector("b", "[x, y]", unit="m")
     if a == b:
         raise t.fail("b", "an end point different from a (m)", list(b))
@@ -223,11 +222,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
 
 def parse_scene_text(text: str, source: str, name: str) -> Scene:
     """Parse and validate the TOML text of a scene; raises `SceneError` (see `parse_scene`)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise toml_error(source, exc) from None
-    return parse_scene(data, source, name)
+    return parse_scene(read_toml(text, source, SceneError), source, name)
 
 
 def scene_names() -> list[str]:

@@ -5,19 +5,19 @@ Frozen dataclasses in SI units, map frame, y up. Scenes are read from TOML by `s
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+
+from scenes.toml_table import TableError, did_you_mean
 
 Vec2 = tuple[float, float]
 # rad, the Stretch wrist yaw range (-85.5 to 256.5 deg; 0 along the arm, CCW seen from above)
 STRETCH_WRIST_YAW_LIMITS: Vec2 = (math.radians(-85.5), math.radians(256.5))
 
 
-class SceneError(ValueError):
+class SceneError(TableError):
     """A scene that cannot be used: `source: key: expected ..., got ...`.
 
     Attributes:
@@ -25,30 +25,9 @@ class SceneError(ValueError):
         key: the key path inside it, e.g. `obstacles[0].size` or `starts.side.robot`.
     """
 
-    def __init__(
-        self, source: str, key: str, expected: str, got: Any = None, hint: str = ""
-    ) -> None:
-        got_text = "" if got is None else f", got {_short_repr(got)}"
-        super().__init__(f"{source}: {key}: expected {expected}{got_text}{hint}")
-        self.source, self.key = source, key
-
-    def __str__(self) -> str:
-        return str(self.args[0])
-
 
 class UnknownStartError(SceneError, KeyError):
     """`Scene.start(name)` with a name the scene does not have (also a KeyError)."""
-
-
-def _short_repr(value: Any, limit: int = 80) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def did_you_mean(word: str, choices: Any) -> str:
-    """` (did you mean 'side'?)` when `word` is close to one of `choices`, else ``."""
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 @dataclass(frozen=True, slots=True)

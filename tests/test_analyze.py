@@ -11,11 +11,11 @@ import pytest
 from scipy import stats as sps
 
 from sandbox.cli import main
-from sandbox.study import questionnaires as qn
-from sandbox.study.analyze import subjective
-from sandbox.study.pilot import run_auto, run_to_end, start_trial, stop_trial
-from sandbox.study.protocol import parse_study
-from sandbox.study.session import Session
+from sandbox.pilot import questionnaires as qn
+from sandbox.pilot.analyze import subjective
+from sandbox.pilot.protocol import parse_study
+from sandbox.pilot.run import run_auto, run_to_end, start_trial, stop_trial
+from sandbox.pilot.session import Session
 
 LABELS = {"a": "A", "b": "B", "c": "C"}
 

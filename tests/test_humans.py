@@ -20,8 +20,9 @@ from agents.humans.population import (
 from agents.humans.responsive import ResponsiveConfig, ResponsivePerson
 from agents.humans.switcher import SwitcherConfig, SwitcherPerson
 from agents.registry import UnknownNameError, make_human
+from agents.spec import TrialSpec
 from agents.types import Decision, RobotCommand
-from sandbox.trial import TrialSpec, build_trial
+from sandbox.trial import build_trial
 
 
 class Scripted:

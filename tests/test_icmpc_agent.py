@@ -363,7 +363,8 @@ def assert_reaches_the_goal_on_the_side(start: str, side: str, scene: Any = None
     """IC-MPC (reference) with `committed:side` from `start` ends at the goal, the stick past
     the obstacle on the person's side and the belief settled after it."""
     pytest.importorskip("pymunk")
-    from sandbox.trial import TrialSpec, build_trial
+    from agents.spec import TrialSpec
+    from sandbox.trial import build_trial
 
     spec = TrialSpec(
         robot="icmpc", human=f"committed:{side}", start=start, out=None, max_time=40.0, seed=0

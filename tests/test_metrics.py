@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from sandbox.study import signals
-from sandbox.study.metrics import passing, zigzags
+from sandbox.analysis import signals
+from sandbox.analysis.metrics import passing, zigzags
 from scenes.loader import load_scene
 from scenes.model import Obstacle
 
@@ -112,8 +112,9 @@ def test_path_length() -> None:
 
 def test_metrics_of_a_recorded_trial(recordings_dir) -> None:  # type: ignore[no-untyped-def]
     from agents.recording import load_recording
-    from sandbox.study.metrics import trial_metrics, trial_series
-    from sandbox.trial import TrialSpec, build_trial
+    from agents.spec import TrialSpec
+    from sandbox.analysis.metrics import trial_metrics, trial_series
+    from sandbox.trial import build_trial
 
     spec = TrialSpec(
         robot="straight", human="committed:left", start="side", out=str(recordings_dir)

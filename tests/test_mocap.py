@@ -157,7 +157,8 @@ def test_planar_pose_in_y_up_and_z_up_frames():
 
 
 def test_a_tracked_person_drives_the_simulator():
-    from sandbox.trial import TrialSpec, build_trial
+    from agents.spec import TrialSpec
+    from sandbox.trial import build_trial
 
     clock = VirtualClock()
     source = TrackedBodies(clock, MocapConfig())

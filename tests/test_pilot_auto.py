@@ -15,9 +15,9 @@ import pytest
 
 from agents.registry import HUMANS, make_human
 from sandbox.cli import main
-from sandbox.study.pilot import run_auto
-from sandbox.study.protocol import load_study
-from sandbox.study.session import Session
+from sandbox.pilot.protocol import load_study
+from sandbox.pilot.run import run_auto
+from sandbox.pilot.session import Session
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = """
@@ -106,7 +106,7 @@ def test_an_exception_mid_trial_is_marked_interrupted_and_resume_completes(
     monkeypatch.setitem(HUMANS, "crashing", f"{__name__}:make_crashing")
     monkeypatch.setattr(Crashing, "trials", 0)
     session = Session.create(tmp_path, study, "P02", auto=True)
-    monkeypatch.setattr("sandbox.study.pilot.auto_human", lambda s: "crashing")
+    monkeypatch.setattr("sandbox.pilot.run.auto_human", lambda s: "crashing")
     with pytest.raises(RuntimeError, match="injected"):
         run_auto(session, say=lambda _: None)
     before = json.loads(session.path.read_text())

@@ -9,8 +9,8 @@ import numpy as np
 import pygame
 import pytest
 
-from sandbox.study.protocol import parse_study
-from sandbox.study.session import Session
+from sandbox.pilot.protocol import parse_study
+from sandbox.pilot.session import Session
 
 STUDY = """
 max_time = 1.5

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.study.protocol import (
+from sandbox.pilot.protocol import (
     StudyError,
     check_settings,
     load_study,
@@ -94,7 +94,7 @@ def test_seeds_common_across_conditions_and_questionnaire_order_per_condition() 
 
 BAD = [
     ("max_tme = 3\n" + THREE, "max_tme", "did you mean 'max_time'"),
-    ("max_time = 'long'\n" + THREE, "max_time", "a positive number (s)"),
+    ("max_time = 'long'\n" + THREE, "max_time", "a positive finite number (s)"),
     ("seed = -1\n" + THREE, "seed", "non-negative integer"),
     ("[conditions.a]\nrobot = 'vrnn'\n", "conditions.a.robot", "a robot name, one of"),
     ("[conditions.a]\nlabel = 'A'\n", "conditions.a.robot", "the key is missing"),
@@ -111,7 +111,7 @@ BAD = [
         "every condition exactly once",
     ),
     (THREE + "[auto]\nhuman = 'robot'\n", "auto.human", "simulated person name"),
-    ("scene = [\n", "<syntax>", "valid TOML"),
+    ("scene = [\n", "end of document", "valid TOML"),
 ]
 
 

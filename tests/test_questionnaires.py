@@ -8,7 +8,7 @@ import numpy as np
 import pygame
 import pytest
 
-from sandbox.study import questionnaires as qn
+from sandbox.pilot import questionnaires as qn
 
 
 def test_rosas_items_and_scale_as_published() -> None:

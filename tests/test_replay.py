@@ -15,9 +15,10 @@ import pygame  # noqa: E402
 import pytest  # noqa: E402
 
 from agents.recording import load_recording  # noqa: E402
+from agents.spec import TrialSpec  # noqa: E402
 from agents.types import HumanCommand, Observation  # noqa: E402
 from sandbox.replay import ReplayTrack, scene_from_meta  # noqa: E402
-from sandbox.trial import TrialSpec, build_trial  # noqa: E402
+from sandbox.trial import build_trial  # noqa: E402
 from scenes.loader import load_scene  # noqa: E402
 
 

@@ -10,9 +10,10 @@ import pytest
 
 from agents.humans.replay import ReplayConfig, ReplayPerson, read_commands
 from agents.recording import load_recording
+from agents.spec import TrialSpec
 from agents.types import Observation
 from sandbox.cli import main
-from sandbox.trial import TrialSpec, build_trial
+from sandbox.trial import build_trial
 
 
 def record(out: Path, robot: str, human: str, seconds: float = 6.0, start: str = "behind") -> Path:

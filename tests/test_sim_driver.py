@@ -12,9 +12,10 @@ from agents.humans.committed import CommittedHuman
 from agents.protocols import Driver
 from agents.recording import RunRecorder, load_recording
 from agents.runner import EpisodeRunner
+from agents.spec import TrialSpec
 from agents.types import HumanCommand, Observation, RobotCommand
 from sandbox.sim_driver import SimDriver
-from sandbox.trial import TrialSpec, build_trial
+from sandbox.trial import build_trial
 from sandbox.world import WorldConfig
 from scenes.loader import load_scene
 

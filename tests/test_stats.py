@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from sandbox.study import stats
+from sandbox.analysis import stats
 
 DATA = np.array(
     [

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from agents.registry import AGENTS
+from agents.spec import TrialSpec
 from agents.stretch.console import Console
 from agents.stretch.driver import StretchError
 from agents.stretch.fake import (
@@ -28,7 +29,7 @@ from agents.stretch.fake import (
     FakeStepper,
     FakeWristYaw,
 )
-from agents.stretch.session import RobotSpec, build_robot_session
+from agents.stretch.session import build_robot_session
 from agents.types import STOP
 
 DATA = json.loads((Path(__file__).parent / "data/stretch_body_0_7_31_signatures.json").read_text())
@@ -155,7 +156,7 @@ def test_agents_import_without_hardware_libraries():
 # -- startup --------------------------------------------------------------------------------
 def session(**kw):
     kw.setdefault("out", None)
-    return build_robot_session(RobotSpec(driver="fake", robot=ROBOT, **kw))
+    return build_robot_session(TrialSpec(driver="fake", robot=ROBOT, **kw))
 
 
 @pytest.mark.parametrize(

@@ -9,8 +9,9 @@ import math
 import pytest
 
 from agents.registry import AGENTS
+from agents.spec import TrialSpec
 from agents.stretch.driver import StretchConfig, StretchError
-from agents.stretch.session import RobotSpec, build_robot_session
+from agents.stretch.session import build_robot_session
 from agents.stretch.startup import wrist_yaw_stops
 
 ROBOT = "icmpc" if "icmpc" in AGENTS else "straight"
@@ -18,7 +19,7 @@ ZERO_T_7175 = [-1.383779, 4.585963]  # rad, stretch_body's RE2 template with zer
 
 
 def session(**kw):
-    return build_robot_session(RobotSpec(driver="fake", robot=ROBOT, out=None, **kw))
+    return build_robot_session(TrialSpec(driver="fake", robot=ROBOT, out=None, **kw))
 
 
 def test_a_robot_with_other_wrist_stops_is_refused_before_it_moves_with_the_values_to_set():

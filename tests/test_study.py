@@ -6,7 +6,8 @@ import json
 from pathlib import Path
 
 from sandbox.cli import main
-from sandbox.study.study import StudyConfig, condition_order, plan_trials, trial_seed
+from sandbox.analysis.design import condition_order, trial_seed
+from sandbox.simstudy.study import StudyConfig, plan_trials
 
 ARGS = [
     "study",
@@ -156,5 +157,5 @@ def test_a_plan_that_is_not_a_study_plan_is_one_line_on_resume(tmp_path: Path, c
         (out / "plan.json").write_text(text, encoding="utf-8")
         assert main([*ARGS, "--out", str(out), "--resume"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("error: ") and "plan.json: expected" in err
+        assert err.startswith(f"error: {out / 'plan.json'}: (document): expected"), err
         assert len(err.splitlines()) == 1, err

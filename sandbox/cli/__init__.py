@@ -15,7 +15,7 @@ from agents.config import ConfigError
 from agents.recording import RecordingError
 from agents.registry import UnknownNameError
 from agents.stretch.mocap import MocapError
-from scenes.loader import SceneError
+from scenes.toml_table import TableError
 
 COMMANDS: dict[str, str] = {
     "rollout": "sandbox.cli.rollout",
@@ -29,8 +29,8 @@ COMMANDS: dict[str, str] = {
     "analyze": "sandbox.cli.analyze",
     "robot": "sandbox.cli.robot",
 }
-# bad input, and motion capture that cannot be reached (a tracked person): one line, exit 2
-USER_ERRORS = (SceneError, ConfigError, UnknownNameError, RecordingError, MocapError)
+# bad input (a scene, study or session file, a setting, a name, a recording), and motion capture that cannot be reached (a tracked person): one line, exit 2
+USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError)
 
 
 class UsageError(ValueError):

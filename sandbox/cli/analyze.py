@@ -18,7 +18,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from sandbox.cli import UsageError
-    from sandbox.study.analyze import analyze
+    from sandbox.pilot.analyze import analyze
 
     try:  # the study folder is read and checked before anything is written
         summary = analyze(args.folder, args.out)

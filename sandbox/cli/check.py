@@ -22,7 +22,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Re-simulate and compare; 0 when identical, 1 with the first differing tick and field."""
     from agents.recording_reader import read_meta
-    from sandbox.study.reproduce import compare_runs, resimulate
+    from sandbox.reproduce import compare_runs, resimulate
 
     run_dir = Path(args.run_dir)
     meta = read_meta(run_dir)

@@ -80,7 +80,7 @@ def add_settings_arguments(p: argparse.ArgumentParser, scope: str = "") -> None:
 
 def overrides_from(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     """The merged `--config` file and `--set` options."""
-    from agents.registry import check_sections
+    from agents.registry import check_sections, check_values
 
     config = getattr(args, "config", None)
     from_file = load_config_file(config) if config else {}
@@ -90,45 +90,6 @@ def overrides_from(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     merged = merge_overrides(from_file, from_cli)
     check_values(merged)
     return merged
-
-
-# people whose factory needs a variant to be built, and people built from data that a check
-# cannot have (a recording, a motion-capture stream)
-_CHECK_SPECS = {"committed": "committed:left"}
-_UNCHECKED = ("replay", "tracked")
-
-
-def check_values(overrides: dict[str, dict[str, Any]]) -> None:
-    """Build every configuration the settings name, whether this run uses it or not, so that a
-    bad value is an error now instead of going unnoticed (`--set icmpc.samples=abc` with
-    `--robot stop`). Each section is checked on its own; what sections say to each other (a
-    population refusing a trait it draws) is checked where they are used.
-
-    Raises:
-        ConfigError or ValueError: naming the section, the key and what was expected.
-    """
-    from agents.config import apply_overrides
-    from agents.registry import AGENTS, HUMANS, make_agent, make_human
-    from agents.runner import LoopConfig
-    from agents.safety import SafetyConfig
-    from agents.stretch.driver import StretchConfig
-    from agents.stretch.mocap import MocapConfig
-    from sandbox.world_config import WorldConfig
-
-    systems: dict[str, Any] = {
-        "world": WorldConfig,
-        "loop": LoopConfig,
-        "safety": SafetyConfig,
-        "stretch": StretchConfig,
-        "mocap": MocapConfig,
-    }
-    for section, values in overrides.items():
-        if section in systems:
-            apply_overrides(systems[section](), values, section)
-        elif section in AGENTS:
-            make_agent(section, {section: values})
-        elif section in HUMANS and section not in _UNCHECKED:
-            make_human(_CHECK_SPECS.get(section, section), {section: values})
 
 
 def recordings_folder(out: str, what: str = "recordings") -> str:

@@ -34,10 +34,11 @@ def headless_demo(out: str = "recordings") -> int:
     robot's belief settled, and where the recordings are."""
     from agents.recording import load_recording
     from agents.registry import AGENTS
+    from agents.spec import TrialSpec
+    from sandbox.analysis.metrics import trial_metrics
     from sandbox.cli import COMMANDS
     from sandbox.cli.common import recordings_folder
-    from sandbox.study.metrics import trial_metrics
-    from sandbox.trial import TrialSpec, build_trial
+    from sandbox.trial import build_trial
 
     robots = [r for r in ROBOTS if r in AGENTS] or ["straight"]
     recordings_folder(out)

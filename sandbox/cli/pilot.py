@@ -47,8 +47,8 @@ def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """Create or resume the session the arguments name; raises UsageError or StudyError."""
     from sandbox.cli import UsageError
     from sandbox.cli.common import recordings_folder
-    from sandbox.study.protocol import check_settings, load_study, study_path
-    from sandbox.study.session import Session, SessionError, check_name
+    from sandbox.pilot.protocol import check_settings, load_study, study_path
+    from sandbox.pilot.session import Session, SessionError, check_name
 
     try:
         check_name(args.participant, "participant")
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the session until it completes or the experimenter quits (0), or Ctrl-C (130)."""
     from sandbox.cli import UsageError
     from sandbox.cli.default import has_display
-    from sandbox.study.pilot import run_auto
+    from sandbox.pilot.run import run_auto
 
     if not args.auto and not has_display():
         raise UsageError(

@@ -55,12 +55,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the session, run it under the console, print the outcome and the recording."""
+    from agents.spec import TrialSpec
     from agents.stretch.console import Console
     from agents.stretch.driver import StretchError
     from agents.stretch.mocap import MocapError
-    from agents.stretch.session import RobotSpec, build_robot_session
+    from agents.stretch.session import build_robot_session
 
-    spec = RobotSpec(
+    spec = TrialSpec(
         scene=args.scene,
         start=args.start,
         robot=args.robot,
@@ -72,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         out=args.out,
         overrides=overrides_from(args),
-        person=args.person,
+        human=args.person,
         speed=args.speed,
     )
     session = build_robot_session(spec)

@@ -11,7 +11,7 @@ from sandbox.cli.common import add_trial_arguments, jobs, overrides_from, record
 
 if TYPE_CHECKING:
     from agents.runner import EpisodeResult
-    from sandbox.trial import TrialSpec
+    from agents.spec import TrialSpec
 
 HELP = "run one headless trial, write its recording and print a summary"
 EXAMPLE = (
@@ -76,7 +76,8 @@ def describe(s: dict[str, Any], t: float) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the trial and print its summary; Ctrl-C ends it as `aborted`, recording kept."""
-    from sandbox.trial import TrialSpec, build_trial, check_trial_starts
+    from agents.spec import TrialSpec
+    from sandbox.trial import build_trial, check_trial_starts
 
     spec = TrialSpec(
         scene=args.scene,
@@ -91,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.trials != 1:
         from sandbox.cli import UsageError
-        from sandbox.study.batch import default_jobs, run_rollout_batch
+        from sandbox.simstudy.batch import default_jobs, run_rollout_batch
 
         if args.trials < 1:
             raise UsageError(f"--trials: expected at least 1, got {args.trials}")

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from sandbox.cli.common import add_settings_arguments, jobs, positive_float, recordings_folder, seed
 
 if TYPE_CHECKING:
-    from sandbox.study.study import StudyConfig
+    from sandbox.simstudy.study import StudyConfig
 
 HELP = "run a simulated within-subject study (counterbalanced conditions) and write its report"
 
@@ -55,9 +55,10 @@ def run(args: argparse.Namespace) -> int:
     """Plan, run and report the study."""
     from sandbox.cli import UsageError
     from sandbox.cli.common import overrides_from
-    from sandbox.study.batch import default_jobs
-    from sandbox.study.study import StudyConfig, StudyError, run_study
-    from sandbox.study.writeup import write_study
+    from sandbox.simstudy.batch import default_jobs
+    from sandbox.analysis import StudyError
+    from sandbox.simstudy.study import StudyConfig, run_study
+    from sandbox.simstudy.writeup import write_study
 
     robots = tuple(r.strip() for r in args.robots.split(",") if r.strip())
     if not robots or len(set(robots)) != len(robots):
@@ -118,7 +119,7 @@ def _check_trial(cfg: StudyConfig) -> None:
     a bad setting (`--set committed.nope=1`, a trait the population draws) or a robot that
     refuses the scene (the reference profile with two obstacles) is one line and exit code 2,
     not an error recorded in every trial."""
-    from sandbox.study.study import PlannedTrial, plan_trials, spec_for
+    from sandbox.simstudy.study import PlannedTrial, plan_trials, spec_for
     from sandbox.trial import check_trial_starts
     from scenes.loader import load_scene
 
@@ -138,7 +139,7 @@ def _notes(human: str) -> list[str]:
 
 
 def _print(summary: dict, out: str) -> None:
-    from sandbox.study.report import table_md
+    from sandbox.analysis.report import table_md
 
     t = summary["timing"]
     rate = "–" if t["trials_per_s"] is None else f"{t['trials_per_s']:.2f} trials/s"

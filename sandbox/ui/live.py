@@ -13,9 +13,10 @@ import numpy as np
 
 from agents.registry import AGENTS, make_agent, split_spec
 from agents.runner import EpisodeRunner
+from agents.spec import TrialSpec
 from agents.types import Tick
 from sandbox.input import HubHuman, InputHub
-from sandbox.trial import TrialSpec, build_trial
+from sandbox.trial import build_trial
 from sandbox.ui.hud import EntropyTrace, HudState
 from sandbox.ui.tuning import TunedAgent, Tuner
 from scenes.model import Scene

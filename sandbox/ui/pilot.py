@@ -23,9 +23,9 @@ import pygame
 
 from agents.registry import make_agent
 from sandbox.input import HubHuman, InputHub
-from sandbox.study.pilot import finish_trial, start_trial, stop_trial
-from sandbox.study.protocol import Step
-from sandbox.study.session import Session
+from sandbox.pilot.protocol import Step
+from sandbox.pilot.run import finish_trial, start_trial, stop_trial
+from sandbox.pilot.session import Session
 from sandbox.ui.questionnaire import QuestionnaireScreen
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import Fonts

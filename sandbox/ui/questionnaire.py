@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import pygame
 
-from sandbox.study.questionnaires import ITEMS, questionnaire_of
+from sandbox.pilot.questionnaires import ITEMS, questionnaire_of
 from sandbox.ui.theme import THEME, Fonts
 
 AXIS_ON, AXIS_OFF = 0.6, 0.3  # stick deflection that moves the highlight once / re-arms it

@@ -1,7 +1,7 @@
 """Write a simulated study's outputs: summary.json, report.md and the two figures.
 
-The numbers come from `sandbox.study.report` (the same tables a pilot analysis prints), the
-figures from `sandbox.study.plots`.
+The numbers come from `sandbox.analysis.report` (the same tables a pilot analysis prints), the
+figures from `sandbox.analysis.plots`.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from sandbox.study.report import breakdown_md, label, summarise, table_md, tests_md, write_json
+from sandbox.analysis.report import breakdown_md, label, summarise, table_md, tests_md, write_json
 
 
 def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict[str, Any]:
@@ -22,8 +22,8 @@ def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict
 
     Returns the summary dict. `notes` are extra markdown paragraphs (e.g. the population).
     """
-    from sandbox.study import plots
-    from sandbox.study.recorded import scene_of
+    from sandbox.analysis import plots
+    from sandbox.analysis.recorded import scene_of
 
     out = Path(out)
     cfg = run.config

@@ -1,7 +1,7 @@
 """summary.json, report.md and the figures of a simulated (or real) study, from trial rows.
 
-A row is what `sandbox.study.batch.run_job` returns for a trial: its key, `metrics`
-(`sandbox.study.metrics.trial_metrics`), `series` (stick path and binned entropy) and, for a
+A row is what `sandbox.simstudy.batch.run_job` returns for a trial: its key, `metrics`
+(`sandbox.analysis.metrics.trial_metrics`), `series` (stick path and binned entropy) and, for a
 study, the participant and condition it belongs to. Trial-level summaries follow the paper's
 Table 1 (success over all trials; time and acceleration over successful trials only). The tests
 use one value per participant and condition (the mean over that participant's trials in the
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from sandbox.study import stats
+from sandbox.analysis import stats
 
 LABELS = {"icmpc": "IC-MPC", "icmpc:paper": "IC-MPC (paper)", "vanilla": "Vanilla-MPC"}
 

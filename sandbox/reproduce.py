@@ -95,8 +95,9 @@ def compare_runs(
 def resimulate(run_dir: str | Path, out: str | Path) -> Path:
     """Run the recorded trial again with the replayed person; returns the new run directory."""
     from agents.humans.replay import ReplayConfig, ReplayPerson
-    from sandbox.study.recorded import scene_of
-    from sandbox.trial import TrialSpec, build_trial
+    from agents.spec import TrialSpec
+    from sandbox.analysis.recorded import scene_of
+    from sandbox.trial import build_trial
 
     run_dir = Path(run_dir)
     meta = read_meta(run_dir)

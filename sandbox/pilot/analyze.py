@@ -25,10 +25,10 @@ from typing import Any
 import numpy as np
 
 from agents.recording import RecordingError
-from sandbox.study import questionnaires as qn
-from sandbox.study import report, stats
-from sandbox.study.session import FINAL
-from sandbox.study.session_schema import session_shape_problem
+from sandbox.analysis import report, stats
+from sandbox.pilot import questionnaires as qn
+from sandbox.pilot.session import FINAL
+from sandbox.pilot.session_schema import session_shape_problem
 
 SUBSCALE_LABELS = {
     "warmth": "Warmth",
@@ -79,7 +79,7 @@ def final_attempts(data: dict[str, Any]) -> list[dict[str, Any]]:
 def trial_rows(sessions: list[tuple[Path, dict[str, Any]]], labels: dict[str, str]) -> tuple:
     """Rows in the simulated study's format (participant index, `robot` = condition label),
     and the attempts whose recording is missing or unreadable."""
-    from sandbox.study.batch import analyse
+    from sandbox.simstudy.batch import analyse
 
     rows, missing = [], []
     for k, (folder, data) in enumerate(sessions):
@@ -193,8 +193,8 @@ def quality(sessions: list[tuple[Path, dict[str, Any]]], missing: list) -> dict[
 def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
     """Analyse the pilot in `root`; write summary.json, report.md and the figures into `out`
     (default: `root`). Returns the summary."""
-    from sandbox.study import plots
-    from sandbox.study.recorded import scene_of
+    from sandbox.analysis import plots
+    from sandbox.analysis.recorded import scene_of
 
     root = Path(root)
     out = Path(out) if out is not None else root

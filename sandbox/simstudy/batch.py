@@ -2,7 +2,7 @@
 
 `run_batch(jobs, n_jobs)` runs `TrialJob`s in a pool of `n_jobs` spawned processes (or in this
 process for one job) and returns one row per job in job order. A row holds the trial's summary
-(outcome, times, recording) and, unless disabled, its metrics (`sandbox.study.metrics`) and the
+(outcome, times, recording) and, unless disabled, its metrics (`sandbox.analysis.metrics`) and the
 compact series the study figures use. A trial that raises does not stop the batch: its row has
 outcome "error" and the message.
 
@@ -21,7 +21,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, replace
 from typing import IO, Any
 
-from sandbox.trial import TrialSpec
+from agents.spec import TrialSpec
 
 Row = dict[str, Any]
 
@@ -65,8 +65,8 @@ def person_traits(meta: dict[str, Any]) -> dict[str, Any]:
 def analyse(path: str, *, series: bool = False) -> Row:
     """The summary, metrics (and optionally figure series) of the recording at `path`."""
     from agents.recording import load_recording
-    from sandbox.study.metrics import trial_metrics, trial_series
-    from sandbox.study.recorded import scene_of
+    from sandbox.analysis.metrics import trial_metrics, trial_series
+    from sandbox.analysis.recorded import scene_of
 
     rec = load_recording(path)
     scene = scene_of(rec.meta, f"{path}/meta.json")
@@ -243,7 +243,7 @@ def summary_table(rows: Sequence[Row], wall_s: float, jobs: int) -> str:
     """A plain-text summary of a batch: outcomes, sides and mean (sd) of the main metrics."""
     from collections import Counter
 
-    from sandbox.study.stats import describe
+    from sandbox.analysis.stats import describe
 
     n = len(rows)
     ok = [r for r in rows if r.get("success")]

@@ -1,6 +1,6 @@
 """Metric kernels on plain arrays: acceleration, zig-zags, entropy timing, clearance, paths.
 
-These are the pieces `sandbox.study.metrics` assembles from a recording. They take numpy arrays
+These are the pieces `sandbox.analysis.metrics` assembles from a recording. They take numpy arrays
 in SI units and the map frame and know nothing about recordings, so they can be tested on
 hand-made trajectories with known answers and reused on motion-capture data from real pilots.
 """

@@ -24,9 +24,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from sandbox.study.protocol import Step, Study, parse_study, participant_number
-from sandbox.study.questionnaires import check_answer, item_order
-from sandbox.study.session_schema import session_shape_problem
+from sandbox.pilot.protocol import Step, Study, parse_study, participant_number
+from sandbox.pilot.questionnaires import check_answer, item_order
+from sandbox.pilot.session_schema import session_shape_problem
 
 FORMAT = 1
 NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")

@@ -39,7 +39,7 @@ import numpy as np
 from agents.geometry import stick_ends
 from agents.icmpc import winding
 from agents.recording import Recording
-from sandbox.study import recorded, signals
+from sandbox.analysis import recorded, signals
 from scenes.model import Scene
 
 ZIGZAG_HYSTERESIS = 0.05  # m
@@ -203,7 +203,7 @@ def _outcome_from_meta(d: dict[str, Any]):  # type: ignore[no-untyped-def]
 def trial_series(rec: Recording, scene: Scene | None = None) -> dict[str, list[Any]]:
     """Compact series for the study figures: the stick path at 10 Hz `(n, 2)` and the
     entropy in 0.1 s bins over the first 20 s (`plots.bin_series`)."""
-    from sandbox.study.plots import bin_series
+    from sandbox.analysis.plots import bin_series
 
     scene = scene or recorded.scene_of(rec.meta, str(rec.path / "meta.json"))
     stick = recorded.stick_poses(rec, scene)

@@ -17,10 +17,11 @@ import numpy as np
 
 from agents.protocols import Agent, HumanInput
 from agents.runner import EpisodeRunner
-from sandbox.study.protocol import Step
-from sandbox.study.questionnaires import simulated_answers
-from sandbox.study.session import Session
-from sandbox.trial import TrialSpec, build_trial
+from agents.spec import TrialSpec
+from sandbox.pilot.protocol import Step
+from sandbox.pilot.questionnaires import simulated_answers
+from sandbox.pilot.session import Session
+from sandbox.trial import build_trial
 
 Say = Callable[[str], None]
 

@@ -13,7 +13,7 @@ participant k gets permutation k mod n!, where k is the number the participant I
 once (P01..P06 with three conditions get permutations 1, 2, 3, 4, 5, 0). With
 `scheme = "fixed"` every participant meets `order`.
 
-The counterbalancing and the trial seeds are the simulated study's (`sandbox.study.study`
+The counterbalancing and the trial seeds are the simulated study's (`sandbox.simstudy.study`
 `condition_order`, `trial_seed`): trial t of every condition has the seed of
 `SeedSequence([seed, k, t])` (common random numbers: each condition meets the same simulated
 noise), so a pilot run with `--auto` is the simulated study's design. Practice rounds, the
@@ -27,7 +27,6 @@ from __future__ import annotations
 import hashlib
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,12 +34,12 @@ from typing import Any
 import numpy as np
 
 from agents.config import ConfigError
-from agents.registry import AGENTS, HUMANS
-from sandbox.study.questionnaires import QUESTIONNAIRES
-from sandbox.study.study import condition_order, trial_seed
-from sandbox.study.tomltable import StudyError, Table
+from agents.registry import AGENTS, HUMANS, split_spec
+from sandbox.pilot.questionnaires import QUESTIONNAIRES
+from sandbox.analysis import StudyError
+from sandbox.analysis.design import condition_order, derive_seed, trial_seed
+from scenes.toml_table import MISSING, Table, did_you_mean, read_toml
 from scenes.loader import SceneError, load_scene
-from scenes.model import did_you_mean
 
 STUDY_DIR = Path(__file__).resolve().parents[2] / "studies"
 SCHEMES = ("permutations", "fixed")
@@ -178,11 +177,6 @@ class Study:
         return derive_seed(self.seed, k, _TAG_ANSWERS, cindex)
 
 
-def derive_seed(*entropy: int) -> int:
-    """A 32-bit seed from non-negative integers, through `np.random.SeedSequence`."""
-    return int(np.random.SeedSequence([int(e) for e in entropy]).generate_state(1)[0])
-
-
 def _with_seed(step: Step, seed: int, k: int, cindex: int) -> Step:
     from dataclasses import replace
 
@@ -198,8 +192,9 @@ def participant_number(participant: str) -> int:
     m = re.search(r"(\d+)$", participant)
     if not m:
         raise StudyError(
-            f"participant {participant!r}: expected an ID ending in a number (e.g. P07); the "
-            "number picks the counterbalanced order"
+            "--participant",
+            repr(participant),
+            "an ID ending in a number (e.g. P07); the number picks the counterbalanced order",
         )
     return int(m.group(1))
 
@@ -222,21 +217,17 @@ def load_study(name_or_path: str | Path) -> Study:
     path = study_path(name_or_path)
     if not path.is_file():
         known = ", ".join(study_names()) or "none"
-        raise StudyError(f"{path}: <file>: expected an existing study file or one of: {known}")
+        raise StudyError(str(path), "file", f"an existing study file or one of: {known}")
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
-        raise StudyError(f"{path}: <file>: expected a study file in UTF-8 text") from None
+        raise StudyError(str(path), "file", "a study file in UTF-8 text") from None
     return parse_study(text, str(path), path.stem)
 
 
 def parse_study(text: str, source: str, name: str) -> Study:
     """Validate the text of a study file into a `Study`; raises `StudyError`."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise StudyError(f"{source}: <syntax>: expected valid TOML ({exc})") from None
-    return _parse(data, source, name, text)
+    return _parse(read_toml(text, source, StudyError), source, name, text)
 
 
 TOP_KEYS = (
@@ -255,7 +246,7 @@ TOP_KEYS = (
 
 
 def _parse(data: dict[str, Any], source: str, name: str, text: str) -> Study:
-    top = Table(source, data, "", TOP_KEYS)
+    top = Table(source, data, "", TOP_KEYS, error=StudyError)
     description = top.text("description", "")
     scene_name = top.text("scene", "lab")
     try:
@@ -264,19 +255,19 @@ def _parse(data: dict[str, Any], source: str, name: str, text: str) -> Study:
         raise top.fail("scene", f"a scene that loads ({exc})", scene_name) from None
     start_names = tuple(s.name for s in scene.starts)
     starts = top.names("starts", list(start_names), start_names)
-    max_time = top.number("max_time", 60.0, "s")
+    max_time = top.number("max_time", 60.0, unit="s", low="positive")
     seed = top.integer("seed", 0)
     quest = top.names("questionnaires", list(QUESTIONNAIRES), tuple(QUESTIONNAIRES), empty=True)
     settings = top.settings("settings")
     conditions = _conditions(top)
     ids = tuple(c.id for c in conditions)
-    pr = top.table("practice", ("rounds", "robot", "starts"))
+    pr = top.table("practice", ("rounds", "robot", "starts"), {})
     practice = Practice(
         pr.integer("rounds", 3),
-        pr.spec("robot", AGENTS, "robot", "teleop"),
+        _spec(pr, "robot", AGENTS, "robot", "teleop"),
         pr.names("starts", list(starts), start_names),
     )
-    cb = top.table("counterbalance", ("scheme", "order"))
+    cb = top.table("counterbalance", ("scheme", "order"), {})
     scheme = cb.text("scheme", "permutations")
     if scheme not in SCHEMES:
         raise cb.fail(
@@ -285,10 +276,10 @@ def _parse(data: dict[str, Any], source: str, name: str, text: str) -> Study:
     order = cb.names("order", list(ids), ids)
     if sorted(order) != sorted(ids):
         raise cb.fail("order", f"every condition exactly once, a permutation of {list(ids)}", order)
-    au = top.table("auto", ("human", "practice_robot"))
+    au = top.table("auto", ("human", "practice_robot"), {})
     auto = AutoConfig(
-        au.spec("human", HUMANS, "simulated person", _default_auto_human()),
-        au.spec("practice_robot", AGENTS, "robot", practice.robot),
+        _spec(au, "human", HUMANS, "simulated person", _default_auto_human()),
+        _spec(au, "practice_robot", AGENTS, "robot", practice.robot),
     )
     return Study(
         name,
@@ -309,6 +300,16 @@ def _parse(data: dict[str, Any], source: str, name: str, text: str) -> Study:
     )
 
 
+def _spec(t: Table, name: str, table: dict[str, str], what: str, default: Any = MISSING) -> str:
+    """A robot or person spec whose name is registered in `table`."""
+    v = t.text(name, default)
+    known = sorted(table)
+    if split_spec(v)[0] not in table:
+        hint = did_you_mean(split_spec(v)[0], known)
+        raise t.fail(name, f"a {what} name, one of {', '.join(known)}", v, hint)
+    return v
+
+
 def _default_auto_human() -> str:
     return "population" if "population" in HUMANS else "committed:random"
 
@@ -322,7 +323,7 @@ def _conditions(top: Table) -> tuple[Condition, ...]:
         if not re.fullmatch(r"[A-Za-z0-9_-]{1,32}", cid):
             raise ct.fail(cid, "a condition id of 1-32 letters, digits, '-' and '_'")
         c = ct.table(cid, ("label", "robot", "settings"))
-        label, robot = c.text("label", cid), c.spec("robot", AGENTS, "robot")
+        label, robot = c.text("label", cid), _spec(c, "robot", AGENTS, "robot")
         out.append(Condition(cid, label, robot, c.settings("settings")))
     if not out:
         raise top.fail("conditions", "at least one [conditions.ID] table")
@@ -337,10 +338,7 @@ def check_settings(study: Study) -> None:
     scene fails before a participant starts; raises `StudyError` naming the key."""
     import numpy as np
 
-    from agents.config import apply_overrides
-    from agents.registry import make_agent
-    from agents.runner import LoopConfig
-    from sandbox.world import WorldConfig
+    from agents.registry import check_sections, check_values, make_agent
     from scenes.loader import load_scene
 
     scene = load_scene(study.scene)
@@ -349,13 +347,19 @@ def check_settings(study: Study) -> None:
         ov = study.overrides_for(cond)
         where = "settings" if cond is None else f"conditions.{cond}.settings"
         try:
-            apply_overrides(LoopConfig(), ov.get("loop"), "loop")
-            apply_overrides(WorldConfig(), ov.get("world"), "world")
+            check_sections(ov, source=f"{study.source}: {where}")
+            check_values(ov)
             agent = make_agent(study.condition(cond).robot, ov) if cond is not None else None
+        except StudyError:
+            raise
         except ConfigError as exc:
-            raise StudyError(f"{study.source}: {where}.{exc}") from None
+            if str(exc).startswith(study.source):
+                raise StudyError.saying(study.source, where, str(exc).split(": ", 2)[-1]) from None
+            key, _, detail = str(exc).partition(": ")
+            raise StudyError.saying(study.source, f"{where}.{key}", detail) from None
         try:
             if agent is not None:
                 agent.reset(scene, start, np.random.default_rng(0))
         except ConfigError as exc:  # the controller refuses this scene
-            raise StudyError(f"{study.source}: conditions.{cond}.robot: {exc}") from None
+            key = f"conditions.{cond}.robot"
+            raise StudyError.saying(study.source, key, str(exc)) from None

@@ -24,7 +24,6 @@ only the unfinished ones and analyses all of them again from their recordings.
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import shutil
@@ -34,13 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from sandbox.trial import TrialSpec
+from agents.spec import TrialSpec
+from sandbox.analysis import StudyError
+from sandbox.analysis.design import condition_order, trial_seed
 
 PLAN_VERSION = 1
-
-
-class StudyError(ValueError):
-    """A study folder or argument that cannot be used; the message says what to do."""
 
 
 @dataclass(frozen=True)
@@ -77,17 +74,6 @@ class PlannedTrial:
     start: str
     seed: int
     human: str
-
-
-def trial_seed(seed: int, participant: int, start_index: int) -> int:
-    """The seed of participant k's trial from the start at `start_index` (any condition)."""
-    return int(np.random.SeedSequence([seed, participant, start_index]).generate_state(1)[0])
-
-
-def condition_order(robots: tuple[str, ...], participant: int) -> tuple[str, ...]:
-    """Participant k's condition order: permutation k mod n! of `robots`."""
-    perms = list(itertools.permutations(robots))
-    return perms[participant % len(perms)]
 
 
 def human_for(cfg: StudyConfig, participant: int) -> str:
@@ -148,9 +134,10 @@ def _config_json(cfg: StudyConfig) -> dict[str, Any]:
 def write_plan(out: Path, cfg: StudyConfig, starts: tuple[str, ...]) -> list[PlannedTrial]:
     """Create DIR and write plan.json; refuse a folder that already holds a study."""
     if (out / "plan.json").exists():
-        raise StudyError(
-            f"{out}: already holds a study (plan.json); pass --resume to continue it, "
-            "or choose a new --out"
+        raise StudyError.saying(
+            str(out),
+            "plan.json",
+            "already holds a study; pass --resume to continue it, or choose a new --out",
         )
     trials = plan_trials(cfg, starts)
     out.mkdir(parents=True, exist_ok=True)
@@ -172,9 +159,11 @@ def read_plan(out: Path, cfg: StudyConfig | None) -> tuple[StudyConfig, list[Pla
     try:
         plan = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise StudyError(f"{out}: no plan.json to resume; run the study without --resume") from None
+        raise StudyError.saying(
+            str(out), "plan.json", "no study to resume here; run the study without --resume"
+        ) from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise StudyError(f"{path}: expected JSON ({exc})") from None
+        raise StudyError(str(path), "(document)", f"JSON ({exc})") from None
     try:
         c = plan["config"]
         recorded = StudyConfig(
@@ -190,14 +179,18 @@ def read_plan(out: Path, cfg: StudyConfig | None) -> tuple[StudyConfig, list[Pla
         trials = [PlannedTrial(**{**t, "order": tuple(t["order"])}) for t in plan["trials"]]
     except (KeyError, TypeError, ValueError) as exc:
         raise StudyError(
-            f"{path}: expected the plan a study writes (config and trials); it cannot be read "
-            f"({type(exc).__name__}: {exc}); run the study again in a new --out"
+            str(path),
+            "(document)",
+            f"the plan a study writes (config and trials); it cannot be read "
+            f"({type(exc).__name__}: {exc}); run the study again in a new --out",
         ) from None
     if cfg is not None and _config_json(cfg) != _config_json(recorded):
         diff = [k for k, v in _config_json(cfg).items() if _config_json(recorded)[k] != v]
-        raise StudyError(
-            f"{path}: the study was planned with other arguments ({', '.join(diff)} differ); "
-            "resume with the same arguments or choose a new --out"
+        raise StudyError.saying(
+            str(path),
+            ", ".join(diff),
+            "the study was planned with other values; resume with the same arguments or "
+            "choose a new --out",
         )
     return recorded, trials
 
@@ -256,7 +249,7 @@ def run_study(
     """
     import time
 
-    from sandbox.study.batch import Progress, TrialJob, run_batch
+    from sandbox.simstudy.batch import Progress, TrialJob, run_batch
     from scenes.loader import load_scene
 
     t0 = time.perf_counter()

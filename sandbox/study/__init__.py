@@ -1,1 +1,0 @@
-"""Studies: metrics from recordings, batches, simulated studies, pilot sessions, stats, plots."""
