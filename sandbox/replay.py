@@ -14,14 +14,7 @@ import numpy as np
 
 from agents.recording import Recording, RecordingError
 from agents.types import HumanCommand, Observation, Outcome, RobotCommand, Tick
-from sandbox.analysis.recorded import scene_of
-from scenes.model import Scene
-
-
-def scene_from_meta(meta: dict[str, Any]) -> Scene:
-    """The `Scene` stored in a recording's meta.json (`asdict(scene)`); RecordingError names
-    what is wrong with it."""
-    return scene_of(meta, "meta.json")
+from scenes.recorded import scene_from_record
 
 
 def _strategy_labels(m: int) -> tuple[str, ...]:
@@ -42,7 +35,7 @@ class ReplayTrack:
         if len(rec.t) == 0:
             raise RecordingError(f"{rec.path}: ticks.jsonl: expected at least one tick")
         self.rec = rec
-        self.scene = scene_from_meta(rec.meta)
+        self.scene = scene_from_record(rec.meta)
         self.t = rec.t
         self.n = len(rec.t)
         robot = _entry(rec.meta.get("robot"))

@@ -92,12 +92,17 @@ def compare_runs(
     return len(a), None
 
 
+# world settings that are the scene's since (older recordings hold them in meta["world"]; the
+# recorded-scene reader takes them from there)
+MOVED_TO_SCENE = ("base_size", "person_radius")
+
+
 def resimulate(run_dir: str | Path, out: str | Path) -> Path:
     """Run the recorded trial again with the replayed person; returns the new run directory."""
     from agents.humans.replay import ReplayConfig, ReplayPerson
     from agents.spec import TrialSpec
-    from sandbox.analysis.recorded import scene_of
     from sandbox.trial import build_trial
+    from scenes.recorded import scene_from_record
 
     run_dir = Path(run_dir)
     meta = read_meta(run_dir)
@@ -111,9 +116,10 @@ def resimulate(run_dir: str | Path, out: str | Path) -> Path:
             f"{run_dir / 'meta.json'}: expected robot.spec, start, seed and loop as recorded "
             f"({what})"
         ) from None
-    scene = scene_of(meta, str(run_dir / "meta.json"))
+    scene = scene_from_record(meta, str(run_dir / "meta.json"))
     overrides = {s: dict(t) for s, t in (meta.get("overrides") or {}).items()}
-    overrides["world"] = {**overrides.get("world", {}), **(meta.get("world") or {})}
+    world = {k: v for k, v in (meta.get("world") or {}).items() if k not in MOVED_TO_SCENE}
+    overrides["world"] = {**overrides.get("world", {}), **world}
     overrides["loop"] = {**overrides.get("loop", {}), **loop}
     spec = TrialSpec(
         scene=scene.source or scene.name,

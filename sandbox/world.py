@@ -141,7 +141,7 @@ class World(WorldOutcomes):
         space.collision_bias = (1.0 - 0.1) ** 60  # fraction of overlap left after 1 s
         space.collision_persistence = 3
         self.stick_length, self.wrist_xy = scene.stick_length, scene.wrist_xy
-        base = self._build_robot(pose)
+        base = self._build_robot(scene, pose)
         rod = self._build_stick(scene, pose, yaw)
         disc = self._build_person(scene, heading)
         for shape, cat, mask in (
@@ -165,11 +165,11 @@ class World(WorldOutcomes):
         joints = (self.wrist, self.hand, self._robot_drive, self._person_drive)
         self._c_joints = tuple(j._constraint for j in joints)
 
-    def _build_robot(self, pose: tuple[float, float, float]) -> pymunk.Shape:
+    def _build_robot(self, scene: Scene, pose: tuple[float, float, float]) -> pymunk.Shape:
         """The base, its control body and its velocity drive; returns the footprint shape."""
         cfg, (x, y, th) = self.config, pose
         mass = cfg.robot_mass
-        robot = self.robot = pymunk.Body(mass, pymunk.moment_for_box(mass, cfg.base_size))
+        robot = self.robot = pymunk.Body(mass, pymunk.moment_for_box(mass, scene.base_size))
         robot.position, robot.angle = (x, y), th
         ctrl = self._robot_ctrl = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         ctrl.position, ctrl.angle = (x, y), th
@@ -178,7 +178,7 @@ class World(WorldOutcomes):
         gear = pymunk.GearJoint(ctrl, robot, 0.0, 1.0)
         gear.max_bias, gear.max_force = 0.0, cfg.robot_max_torque
         self.space.add(robot, ctrl, drive, gear)
-        return pymunk.Poly.create_box(robot, cfg.base_size)
+        return pymunk.Poly.create_box(robot, scene.base_size)
 
     def _build_stick(
         self, scene: Scene, pose: tuple[float, float, float], yaw: float
@@ -211,7 +211,7 @@ class World(WorldOutcomes):
         hand = self.hand = pymunk.PivotJoint(self.stick, person, (0.0, -0.5 * L), (0.0, 0.0))
         hand.max_force = cfg.grasp_max_force
         self.space.add(person, ctrl, drive, hand)
-        return pymunk.Circle(person, cfg.person_radius)
+        return pymunk.Circle(person, scene.person_radius)
 
     def _add_static(self, scene: Scene) -> None:
         body = self.space.static_body

@@ -38,11 +38,9 @@ class WorldConfig:
     wheel_separation: float = 0.3153  # m, Stretch 2 drive-wheel separation
     max_wheel_speed: float = 0.3  # m/s, per-wheel speed clip
     wheel_accel: float = 0.12  # m/s^2, per-wheel acceleration ramp
-    base_size: tuple[float, float] = (0.34, 0.33)  # m, footprint along x (heading) and y
     robot_mass: float = 24.5  # kg, Stretch 2
     robot_max_force: float = 100.0  # N, drive and lateral grip of the wheels (~0.4 m g)
     robot_max_torque: float = 40.0  # N m, yaw torque of the base (> 120 N x 0.3 m wrist offset)
-    person_radius: float = 0.2  # m, body circle
     person_mass: float = 70.0  # kg
     person_max_speed: float = 1.2  # m/s, commands are clipped to this walking speed
     person_max_force: float = 120.0  # N, a firm pull on a carried object (> the robot's grip)
@@ -75,8 +73,6 @@ class WorldConfig:
                         raise ValueError(f"{f.name}: expected a value >= 0, got {value!r}")
                 elif x <= 0:
                     raise ValueError(f"{f.name}: expected a positive value, got {value!r}")
-        if len(self.base_size) != 2:
-            raise ValueError(f"base_size: expected 2 lengths (m), got {self.base_size!r}")
         ratio = self.physics_hz / self.tick_hz
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(

@@ -14,8 +14,6 @@ import numpy as np
 
 from scenes.model import Scene, SceneError, Start
 
-HUMAN_RADIUS = 0.2  # m, the person's body in the simulator
-ROBOT_RADIUS = math.hypot(0.17, 0.165)  # m, a circle around the Stretch base footprint
 STICK_SAMPLE = 0.01  # m, spacing of the points that stand for the stick
 
 
@@ -69,12 +67,13 @@ def _check_start(scene: Scene, start: Start, solids: list[tuple[str, Any]]) -> N
         what = f"an angle within robot.wrist_yaw_limits [{lo:.4f}, {hi:.4f}] rad ({deg})"
         raise SceneError(src, f"{key}.wrist_yaw", what, start.wrist_yaw)
     wrist, hand = stick_ends(scene, start)
+    robot_radius = 0.5 * math.hypot(*scene.base_size)  # a circle around the base footprint
     n = int(min(1000, math.ceil(scene.stick_length / STICK_SAMPLE))) + 1
     stick = wrist + np.linspace(0.0, 1.0, n)[:, None] * (hand - wrist)
     parts = (
-        ("robot base", np.array([start.tf_map_robot[:2]]), ROBOT_RADIUS, f"{key}.robot"),
+        ("robot base", np.array([start.tf_map_robot[:2]]), robot_radius, f"{key}.robot"),
         ("stick", stick, 0.0, key),
-        ("person", hand[None], HUMAN_RADIUS, key),
+        ("person", hand[None], scene.person_radius, key),
     )
     for what, points, radius, where in parts:
         _inside(scene, what, points, radius if scene.workspace.walls else 0.0, where)

@@ -18,6 +18,8 @@ import numpy as np
 
 from scenes.checks import check_scene
 from scenes.model import (
+    PERSON_RADIUS,
+    STRETCH_BASE_SIZE,
     STRETCH_WRIST_YAW_LIMITS,
     Obstacle,
     Scene,
@@ -41,7 +43,18 @@ __all__ = [
 SCENE_DIR = Path(__file__).resolve().parent
 START_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*\Z")  # start names go into paths and the CLI
 
-TOP_KEYS = ("description", "workspace", "goal", "stick", "robot", "obstacles", "walls", "starts")
+TOP_KEYS = (
+    "description",
+    "workspace",
+    "goal",
+    "stick",
+    "robot",
+    "person",
+    "obstacles",
+    "walls",
+    "starts",
+)
+ROBOT_KEYS = ("wrist_xy", "lift_height", "arm_extension", "wrist_yaw_limits", "base_size")
 OBSTACLE_KEYS = {
     "box": ("kind", "centre", "size", "angle"),
     "circle": ("kind", "centre", "radius"),
@@ -135,7 +148,11 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     workspace = Workspace(x[0], x[1], y[0], y[1], ws.flag("walls", False))
     goal = top.table("goal", ("xy", "radius"))
     stick = top.table("stick", ("length", "mass"), {})
-    robot = top.table("robot", ("wrist_xy", "lift_height", "arm_extension", "wrist_yaw_limits"), {})
+    robot = top.table("robot", ROBOT_KEYS, {})
+    base_size = robot.vector("base_size", "[length, width]", STRETCH_BASE_SIZE, unit="m")
+    if not min(base_size) > 0:
+        raise robot.fail("base_size", "[length, width], two positive lengths (m)", list(base_size))
+    person = top.table("person", ("radius",), {})
     yaw_limits = robot.vector(
         "wrist_yaw_limits", "[min, max]", STRETCH_WRIST_YAW_LIMITS, unit="rad"
     )
@@ -164,6 +181,8 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
         lift_height=robot.number("lift_height", 0.9, unit="m", low="positive"),
         arm_extension=robot.number("arm_extension", 0.155, unit="m", low="non-negative"),
         wrist_yaw_limits=(lo, hi),
+        base_size=base_size,
+        person_radius=person.number("radius", PERSON_RADIUS, unit="m", low="positive"),
         starts=(),
         walls=tuple(_wall(source, w, f"walls[{i}]") for i, w in enumerate(walls)),
         source=source,

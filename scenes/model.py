@@ -15,6 +15,9 @@ from scenes.toml_table import TableError, did_you_mean
 Vec2 = tuple[float, float]
 # rad, the Stretch wrist yaw range (-85.5 to 256.5 deg; 0 along the arm, CCW seen from above)
 STRETCH_WRIST_YAW_LIMITS: Vec2 = (math.radians(-85.5), math.radians(256.5))
+# m, the Stretch base footprint along its heading and across it (the defaults of a scene's bodies)
+STRETCH_BASE_SIZE: Vec2 = (0.34, 0.33)
+PERSON_RADIUS = 0.2  # m, the person's body: a circle about the hand end of the stick
 
 
 class SceneError(TableError):
@@ -159,6 +162,8 @@ class Scene:
         lift_height: carrying height of the lift, m. arm_extension: arm extension, m (robot only).
         wrist_yaw_limits: (min, max) of the free wrist's yaw joint, rad (0: along the arm); a
             range wider than a turn is a wrist without stops.
+        base_size: the robot base's footprint, along its heading and across it, m.
+        person_radius: the person's body, a circle about the hand end of the stick, m.
         starts: named start configurations, in their study order.
         source: the file the scene was read from ("" when built in code).
     """
@@ -178,6 +183,8 @@ class Scene:
     walls: tuple[Wall, ...] = ()
     source: str = ""
     wrist_yaw_limits: Vec2 = STRETCH_WRIST_YAW_LIMITS
+    base_size: Vec2 = STRETCH_BASE_SIZE
+    person_radius: float = PERSON_RADIUS
 
     def start(self, name: str) -> Start:
         """The start configuration called `name`.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -17,8 +18,6 @@ from agents.types import HumanCommand, Observation, RobotCommand, Tick  # noqa: 
 from sandbox.ui.camera import Camera  # noqa: E402
 from sandbox.ui.model_map import sample_field  # noqa: E402
 from sandbox.ui.render import (  # noqa: E402
-    ROBOT_LENGTH,
-    ROBOT_WIDTH,
     Overlays,
     View,
     WorldRenderer,
@@ -52,8 +51,13 @@ def test_camera_has_y_up_and_round_trips() -> None:
     assert cam.px_array(pts) == pytest.approx(np.array([cam.px(*p) for p in pts]))
 
 
-def test_the_robot_is_drawn_to_scale_and_where_it_is(renderer: WorldRenderer) -> None:
+@pytest.mark.parametrize("size", [None, (0.5, 0.4)])
+def test_the_robot_is_drawn_to_scale_and_where_it_is(
+    renderer: WorldRenderer, size: tuple[float, float] | None
+) -> None:
     scene = load_scene("lab")
+    if size is not None:  # a scene with another robot: drawn at its own size
+        scene = dataclasses.replace(scene, base_size=size)
     surf = pygame.Surface((800, 800))
     cam = renderer.fit(scene, (0, 0, 800, 800))
     # robot far from everything, facing +x; person and stick out of the way toward -y
@@ -68,8 +72,9 @@ def test_the_robot_is_drawn_to_scale_and_where_it_is(renderer: WorldRenderer) ->
     cx, cy = cam.px(1.2, -1.5)
     assert abs(xs.mean() - cx) < 0.05 * cam.scale and abs(ys.mean() - cy) < 0.05 * cam.scale
     # the footprint's extent along the heading (x) and across it (y), to a couple of pixels
-    assert xs.max() - xs.min() == pytest.approx(ROBOT_LENGTH * cam.scale, abs=3)
-    assert ys.max() - ys.min() == pytest.approx(ROBOT_WIDTH * cam.scale, abs=3)
+    length, width = scene.base_size
+    assert xs.max() - xs.min() == pytest.approx(length * cam.scale, abs=3)
+    assert ys.max() - ys.min() == pytest.approx(width * cam.scale, abs=3)
 
 
 def test_side_marginals_for_two_obstacles() -> None:

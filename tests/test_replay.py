@@ -17,9 +17,10 @@ import pytest  # noqa: E402
 from agents.recording import load_recording  # noqa: E402
 from agents.spec import TrialSpec  # noqa: E402
 from agents.types import HumanCommand, Observation  # noqa: E402
-from sandbox.replay import ReplayTrack, scene_from_meta  # noqa: E402
+from sandbox.replay import ReplayTrack  # noqa: E402
 from sandbox.trial import build_trial  # noqa: E402
 from scenes.loader import load_scene  # noqa: E402
+from scenes.recorded import scene_from_record  # noqa: E402
 
 
 class Walker:
@@ -57,7 +58,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[bool, Path]:
 
 def test_the_scene_comes_back_from_meta(runs: dict[bool, Path]) -> None:
     rec = load_recording(runs[False])
-    assert scene_from_meta(rec.meta) == load_scene("lab")
+    assert scene_from_record(rec.meta) == load_scene("lab")
 
 
 def test_ticks_rebuild_the_recorded_run(runs: dict[bool, Path]) -> None:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from sandbox.cli import main
 from sandbox.analysis.design import condition_order, trial_seed
+from sandbox.cli import main
 from sandbox.simstudy.study import StudyConfig, plan_trials
 
 ARGS = [

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 from agents.humans.passing import Pass, unit
 from agents.humans.walking import CommittedConfig
 from agents.types import Observation
+from scenes.model import PERSON_RADIUS
 
 if TYPE_CHECKING:
     from scenes.model import Scene
@@ -102,10 +103,11 @@ def keep_clear(
     This comes last: rather than be walked into an obstacle by the stick, the person holds
     their ground and pushes back on it.
     """
+    body = scene.person_radius if scene is not None else PERSON_RADIUS
     for p in passes:
         dx, dy = p.cx - hx, p.cy - hy
         dist = math.hypot(dx, dy)
-        if p.gap(hx, hy) - cfg.body_radius < cfg.personal_space and dist > 1e-9:
+        if p.gap(hx, hy) - body < cfg.personal_space and dist > 1e-9:
             approach = (vx * dx + vy * dy) / dist
             if approach > 0.0:
                 vx, vy = vx - approach * dx / dist, vy - approach * dy / dist

@@ -5,13 +5,13 @@ LEFT passes every obstacle on its +90° side seen from the goal (for the lab, wa
 generator at reset. The person picks a side and keeps it, whatever the robot does.
 
 Where they walk. Round each obstacle they have not yet left `beyond` behind (furthest from the
-goal first) they keep out of a clearance circle of radius extent + `clearance` (their body,
-`body_radius`, plus about 0.25 m of room): from wherever they are they take the shortest way
-round it on their side, as one walks round a pillar (to the tangent point, along the circle,
-then on parallel to the obstacle-goal axis until `beyond` past it, so the stick trailing behind
-them clears it too), then to the goal. The route is recomputed from the tracked pose every tick, so
-a person pushed off it by the stick goes back round on their side instead of cutting a corner;
-`waypoints` is the route as planned from the start.
+goal first) they keep out of a clearance circle of radius extent + `clearance` (their body, the
+scene's `person_radius`, plus about 0.25 m of room): from wherever they are they take the
+shortest way round it on their side, as one walks round a pillar (to the tangent point, along
+the circle, then on parallel to the obstacle-goal axis until `beyond` past it, so the stick
+trailing behind them clears it too), then to the goal. The route is recomputed from the tracked
+pose every tick, so a person pushed off it by the stick goes back round on their side instead of
+cutting a corner; `waypoints` is the route as planned from the start.
 
 Who leads. Side by side with the robot (the stick across the obstacle-goal axis) and behind an
 obstacle, they walk ahead round it only if the swing round the wrist that takes them ahead keeps
@@ -104,12 +104,13 @@ class CommittedHuman:
         self._passes: list[Pass] = []  # furthest from the goal first
         self._trail: set[int] = set()  # indices of the obstacles they let the robot lead past
         self._scene: Scene | None = None
+        self._body_radius = 0.0  # m, the scene's person_radius (set at reset)
         self._cmd = (0.0, 0.0)
         self._t = 0.0
 
     def reset(self, scene: Scene, start: str, rng: np.random.Generator) -> None:
         """Choose the side (`random`: from `rng`) and plan the route from the start."""
-        self._scene = scene
+        self._scene, self._body_radius = scene, scene.person_radius
         if self.side == "random":
             self.chosen = "left" if rng.random() < 0.5 else "right"
         self._cmd, self._t, self._trail = (0.0, 0.0), 0.0, set()
@@ -246,14 +247,14 @@ class CommittedHuman:
             t = length * abs(turn) * k / ARC_SAMPLES / cfg.preferred_speed
             px = wx + ROBOT_PACE * t * math.cos(th) + length * math.cos(a)
             py = wy + ROBOT_PACE * t * math.sin(th) + length * math.sin(a)
-            if p.gap(px, py) - cfg.body_radius < cfg.personal_space + ARC_ROOM:
+            if p.gap(px, py) - self._body_radius < cfg.personal_space + ARC_ROOM:
                 return False
         return True
 
     def _steer(self, obs: Observation, wrist: Wrist, ux: float, uy: float) -> tuple[float, float]:
         """Bend the walking direction `(ux, uy)` to the chosen side while near an obstacle.
 
-        The nearer the stick (or the person's body, `body_radius` around the hand end) comes to
+        The nearer the stick (or the person's body, `person_radius` around the hand end) comes to
         an obstacle within `stick_clearance`, the more the person turns toward their side.
         """
         cfg = self.config
@@ -265,7 +266,7 @@ class CommittedHuman:
         for p in self._passes:
             gap = min(
                 segment_distance(wx, wy, hx, hy, p.cx, p.cy),
-                math.hypot(hx - p.cx, hy - p.cy) - cfg.body_radius,
+                math.hypot(hx - p.cx, hy - p.cy) - self._body_radius,
             )
             gap -= p.extent
             if gap < clear:

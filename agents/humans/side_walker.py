@@ -25,7 +25,6 @@ if TYPE_CHECKING:
 __all__ = ["SideWalker", "first_obstacle_axis"]
 
 UNDECIDED_MIN_SPEED = 0.1  # m/s, an undecided person still edges forward at this speed
-PERSON_RADIUS = 0.2  # m, the body the person keeps clear of obstacles
 LANE_MARGIN = 0.05  # m, extra room the person keeps from an obstacle ahead
 GUARD_TIME = 0.5  # s, the person slows so as to stop LANE_MARGIN short within about this
 CROSS_DISTANCE = 1.5  # m, closer than this a person still to cross to their side hangs back
@@ -99,7 +98,7 @@ class SideWalker:
             ax, ay = (gx - ox) / n, (gy - oy) / n
             behind = -((hx - ox) * ax + (hy - oy) * ay)
             lateral = -ay * (hx - ox) + ax * (hy - oy)
-            reach = extent + PERSON_RADIUS + LANE_MARGIN
+            reach = extent + sc.person_radius + LANE_MARGIN
             if behind <= 0.0:
                 continue
             if sign and sign * lateral < reach and behind < CROSS_DISTANCE and moving:

@@ -30,9 +30,9 @@ class CommittedConfig:
         margin: within this of the workspace edge the person takes no step further out, m.
         stick_clearance: when the stick or the body comes closer than this to an obstacle,
             the person bends their path toward the chosen side (the more, the closer), m; 0 never.
-        body_radius: the person's own size, kept clear of obstacles like the stick, m.
         personal_space: closer than this to an obstacle's outline the person takes no further
-            step toward it, even against the stick, m.
+            step toward it, even against the stick, m (their own body, `Scene.person_radius`,
+            is kept clear of obstacles like the stick).
         pull_speed: while the robot carries the stick toward the other side, how much faster
             than the robot's end the person walks away from it along the stick, m/s (a pull of
             about m * pull_speed / tau: 0.05 m/s is about 30 N for 70 kg and tau = 0.12 s).
@@ -49,7 +49,6 @@ class CommittedConfig:
     lead_speed: float = 0.0  # m/s
     margin: float = 0.25  # m
     stick_clearance: float = 0.3  # m
-    body_radius: float = 0.2  # m
     personal_space: float = 0.1  # m
     pull_speed: float = 0.05  # m/s
     insist_speed: float = 0.3  # m/s
@@ -65,7 +64,6 @@ class CommittedConfig:
             "lead_speed",
             "margin",
             "stick_clearance",
-            "body_radius",
             "personal_space",
             "pull_speed",
             "insist_speed",

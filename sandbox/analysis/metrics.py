@@ -41,6 +41,7 @@ from agents.icmpc import winding
 from agents.recording import Recording
 from sandbox.analysis import recorded, signals
 from scenes.model import Scene
+from scenes.recorded import scene_from_record
 
 ZIGZAG_HYSTERESIS = 0.05  # m
 LOW_ENTROPY_BITS = 0.1  # bit
@@ -82,10 +83,8 @@ def clearances(rec: Recording, scene: Scene, stick: np.ndarray) -> dict[str, flo
     if not scene.obstacles or len(stick) == 0:
         return {"clearance_stick_m": None, "clearance_robot_m": None, "clearance_human_m": None}
     wrist_end, hand_end = stick_ends(stick, scene.stick_length)
-    size = recorded.world_value(rec, "base_size", recorded.ROBOT_SIZE)
-    offset = recorded.world_value(rec, "robot_footprint_offset", (0.0, 0.0))
-    a, b = signals.rectangle_edges(recorded.robot_poses(rec), size[0], size[1], tuple(offset))
-    radius = float(recorded.world_value(rec, "person_radius", recorded.HUMAN_RADIUS))
+    size, radius = scene.base_size, scene.person_radius
+    a, b = signals.rectangle_edges(recorded.robot_poses(rec), size[0], size[1], (0.0, 0.0))
     person = recorded.human_xy(rec)
     d_stick = d_robot = d_human = math.inf
     for o in scene.obstacles:
@@ -163,7 +162,7 @@ def force_stats(rec: Recording) -> dict[str, float | None]:
 
 def trial_metrics(rec: Recording, scene: Scene | None = None) -> dict[str, Any]:
     """Every metric of one trial (see the module docstring), JSON-ready."""
-    scene = scene or recorded.scene_of(rec.meta, str(rec.path / "meta.json"))
+    scene = scene or scene_from_record(rec.meta, str(rec.path / "meta.json"))
     o = rec.outcome or (rec.meta.get("outcome") and _outcome_from_meta(rec.meta["outcome"]))
     stick = recorded.stick_poses(rec, scene)
     person = recorded.human_xy(rec)
@@ -205,7 +204,7 @@ def trial_series(rec: Recording, scene: Scene | None = None) -> dict[str, list[A
     entropy in 0.1 s bins over the first 20 s (`plots.bin_series`)."""
     from sandbox.analysis.plots import bin_series
 
-    scene = scene or recorded.scene_of(rec.meta, str(rec.path / "meta.json"))
+    scene = scene or scene_from_record(rec.meta, str(rec.path / "meta.json"))
     stick = recorded.stick_poses(rec, scene)
     step = max(1, int(round(1.0 / (SERIES_HZ * _dt(rec.t)))))
     _, t_h, h = entropy(rec, scene, stick)

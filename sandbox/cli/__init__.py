@@ -29,7 +29,8 @@ COMMANDS: dict[str, str] = {
     "analyze": "sandbox.cli.analyze",
     "robot": "sandbox.cli.robot",
 }
-# bad input (a scene, study or session file, a setting, a name, a recording), and motion capture that cannot be reached (a tracked person): one line, exit 2
+# bad input (a scene, study or session file, a setting, a name, a recording) and motion
+# capture that cannot be reached (a tracked person): one line, exit 2
 USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError)
 
 

@@ -53,10 +53,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, run and report the study."""
+    from sandbox.analysis import StudyError
     from sandbox.cli import UsageError
     from sandbox.cli.common import overrides_from
     from sandbox.simstudy.batch import default_jobs
-    from sandbox.analysis import StudyError
     from sandbox.simstudy.study import StudyConfig, run_study
     from sandbox.simstudy.writeup import write_study
 

@@ -194,7 +194,7 @@ def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
     """Analyse the pilot in `root`; write summary.json, report.md and the figures into `out`
     (default: `root`). Returns the summary."""
     from sandbox.analysis import plots
-    from sandbox.analysis.recorded import scene_of
+    from scenes.recorded import scene_from_record
 
     root = Path(root)
     out = Path(out) if out is not None else root
@@ -216,7 +216,7 @@ def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
     if rows:
         meta = json.loads((Path(rows[0]["recording"]) / "meta.json").read_text(encoding="utf-8"))
         figures["trajectories"] = plots.trajectory_density(
-            scene_of(meta), paths, out / "trajectories.png"
+            scene_from_record(meta), paths, out / "trajectories.png"
         ).name
     figures["entropy"] = plots.entropy_over_time(binned, out / "entropy.png").name
     first = sessions[0][1]

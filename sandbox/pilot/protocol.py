@@ -35,11 +35,11 @@ import numpy as np
 
 from agents.config import ConfigError
 from agents.registry import AGENTS, HUMANS, split_spec
-from sandbox.pilot.questionnaires import QUESTIONNAIRES
 from sandbox.analysis import StudyError
 from sandbox.analysis.design import condition_order, derive_seed, trial_seed
-from scenes.toml_table import MISSING, Table, did_you_mean, read_toml
+from sandbox.pilot.questionnaires import QUESTIONNAIRES
 from scenes.loader import SceneError, load_scene
+from scenes.toml_table import MISSING, Table, did_you_mean, read_toml
 
 STUDY_DIR = Path(__file__).resolve().parents[2] / "studies"
 SCHEMES = ("permutations", "fixed")
@@ -336,7 +336,6 @@ def check_settings(study: Study) -> None:
     """Build every condition's controller and config with its settings, and start each
     controller in the study's scene, so that a bad setting or a controller that refuses the
     scene fails before a participant starts; raises `StudyError` naming the key."""
-    import numpy as np
 
     from agents.registry import check_sections, check_values, make_agent
     from scenes.loader import load_scene

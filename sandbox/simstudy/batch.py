@@ -66,10 +66,10 @@ def analyse(path: str, *, series: bool = False) -> Row:
     """The summary, metrics (and optionally figure series) of the recording at `path`."""
     from agents.recording import load_recording
     from sandbox.analysis.metrics import trial_metrics, trial_series
-    from sandbox.analysis.recorded import scene_of
+    from scenes.recorded import scene_from_record
 
     rec = load_recording(path)
-    scene = scene_of(rec.meta, f"{path}/meta.json")
+    scene = scene_from_record(rec.meta, f"{path}/meta.json")
     m = trial_metrics(rec, scene)
     ticks = len(rec.t) - (1 if rec.outcome is not None else 0)
     dt = 1.0 / float((rec.meta.get("world") or {}).get("tick_hz", 60.0))

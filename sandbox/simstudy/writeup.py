@@ -23,7 +23,7 @@ def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict
     Returns the summary dict. `notes` are extra markdown paragraphs (e.g. the population).
     """
     from sandbox.analysis import plots
-    from sandbox.analysis.recorded import scene_of
+    from scenes.recorded import scene_from_record
 
     out = Path(out)
     cfg = run.config
@@ -39,7 +39,7 @@ def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict
         binned[label(r["robot"])].append(
             np.array([math.nan if x is None else x for x in s["entropy_binned"]])
         )
-    scene = _scene(run, scene_of)
+    scene = _scene(run, scene_from_record)
     figures = {}
     if scene is not None:
         figures["trajectories"] = str(
@@ -77,11 +77,13 @@ def _cfg(cfg: Any) -> dict[str, Any]:
     return d
 
 
-def _scene(run: Any, scene_of: Any) -> Any:
+def _scene(run: Any, scene_from_record: Any) -> Any:
     for r in run.rows:
         rec = r.get("recording")
         if rec and (Path(rec) / "meta.json").exists():
-            return scene_of(json.loads((Path(rec) / "meta.json").read_text(encoding="utf-8")))
+            return scene_from_record(
+                json.loads((Path(rec) / "meta.json").read_text(encoding="utf-8"))
+            )
     return None
 
 

@@ -22,9 +22,6 @@ from sandbox.ui.model_map import ModelOverlay, model_for
 from sandbox.ui.theme import STRATEGY_COLOURS, THEME, Colour, Fonts, Theme, lerp
 from scenes.model import Scene
 
-ROBOT_LENGTH = 0.34  # m, Stretch base along its heading
-ROBOT_WIDTH = 0.33  # m
-HUMAN_RADIUS = 0.2  # m, the person's body in the simulator
 Point = tuple[float, float]
 STICK_WIDTH = 0.035  # m, drawn width of the stick
 
@@ -240,12 +237,11 @@ class WorldRenderer:
         # the person: body, facing, and the arm to the stick end they hold
         body = cam.px(hx, hy)
         draw.line(surf, th.person_edge, body, cam.px(*hand), max(cam.length(0.05), 3))
-        draw.disc(surf, th.person, body, cam.length(HUMAN_RADIUS), th.person_edge)
-        nose = cam.px(
-            hx + 0.75 * HUMAN_RADIUS * math.cos(hth), hy + 0.75 * HUMAN_RADIUS * math.sin(hth)
-        )
+        r = scene.person_radius
+        draw.disc(surf, th.person, body, cam.length(r), th.person_edge)
+        nose = cam.px(hx + 0.75 * r * math.cos(hth), hy + 0.75 * r * math.sin(hth))
         draw.line(surf, th.person_edge, body, nose, max(cam.length(0.04), 3))
-        self._draw_robot(surf, cam, obs.tf_map_robot, wrist)
+        self._draw_robot(surf, cam, obs.tf_map_robot, wrist, scene.base_size)
         draw.line(
             surf, th.stick_edge, cam.px(*wrist), cam.px(*hand), max(cam.length(STICK_WIDTH) + 2, 4)
         )
@@ -255,7 +251,12 @@ class WorldRenderer:
             draw.disc(surf, th.robot_edge, cam.px(*end), max(cam.length(0.022), 3))
 
     def _draw_robot(
-        self, surf: pygame.Surface, cam: Camera, pose: tuple[float, float, float], wrist: Point
+        self,
+        surf: pygame.Surface,
+        cam: Camera,
+        pose: tuple[float, float, float],
+        wrist: Point,
+        size: tuple[float, float],
     ) -> None:
         th = self.theme
         x, y, a = pose
@@ -264,7 +265,7 @@ class WorldRenderer:
         def to_map(px: float, py: float) -> tuple[float, float]:
             return cam.px(x + c * px - s * py, y + s * px + c * py)
 
-        hl, hw, ch = 0.5 * ROBOT_LENGTH, 0.5 * ROBOT_WIDTH, 0.06
+        hl, hw, ch = 0.5 * size[0], 0.5 * size[1], 0.06
         outline = [
             (-hl, -hw),
             (hl - ch, -hw),
