@@ -44,19 +44,23 @@ def main(argv: list[str] | None = None) -> int:
 
     import pygame
 
+    from agents.spec import TrialSpec
     from sandbox.app import App, AppOptions
     from sandbox.ui.render import Overlays
 
     w, h = (int(v) for v in args.size.split("x"))
     section = args.robot.split(":")[0]
     with tempfile.TemporaryDirectory() as tmp:
-        opts = AppOptions(
+        trial = TrialSpec(
             robot=args.robot,
             human=args.human,
-            record=tmp,
+            out=tmp,
+            overrides={section: {"samples": str(args.samples)}},
+        )
+        opts = AppOptions(
+            trial,
             size=(w, h),
             pace=False,
-            overrides={section: {"samples": str(args.samples)}},
             overlays=Overlays(belief=True, planner=True, model=0, tuning=True),
         )
         app = App(opts)

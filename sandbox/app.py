@@ -18,11 +18,12 @@ from typing import Any
 import pygame
 
 from agents.registry import AGENTS
+from agents.spec import TrialSpec
 from sandbox import input as inp
 from sandbox.ui.camera import CameraMouse
 from sandbox.ui.frames import PANEL_EVERY, FrameTimes, Presenter, frame_stats, save_png
 from sandbox.ui.hud import draw_banner, draw_caption, draw_help, draw_notices, draw_panel
-from sandbox.ui.live import LiveTrial, TrialSettings
+from sandbox.ui.live import LiveTrial
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import THEME, Fonts
 from sandbox.ui.tour import Page, Tour
@@ -47,17 +48,14 @@ CAPTION_H = 190  # px under the world view for the tour's captions
 
 @dataclass
 class AppOptions:
-    """What the app runs and how it shows it (the `play` command's arguments)."""
+    """What the app runs and how it shows it (the `play` command's arguments).
 
-    scene: str = "lab"
-    start: str = "side"
-    robot: str = "icmpc"
-    human: str = "keyboard"
-    seed: int = 0
-    max_time: float = 60.0
-    record: str | None = "recordings"
-    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
-    debug: bool = False
+    `trial` is the first trial (its robot, start and person change with C, N and the demo's
+    pages; the rest is shared by every trial of the window); `trial.out` is where they are
+    recorded (None: nowhere).
+    """
+
+    trial: TrialSpec = field(default_factory=lambda: TrialSpec(human="keyboard"))
     size: tuple[int, int] = (1280, 800)
     fps: int = 60
     frames: int | None = None  # stop after this many frames
@@ -82,21 +80,11 @@ class App:
         self.fonts = Fonts()
         self.hub = hub or inp.InputHub()
         self.world = WorldRenderer(self.fonts)
-        self.scene = load_scene(options.scene)
+        self.scene = load_scene(options.trial.scene)
         self.overlays = options.overlays
         self.tour = tour
         self.tuner = Tuner()
-        settings = TrialSettings(
-            options.scene,
-            options.seed,
-            options.max_time,
-            options.record,
-            options.overrides,
-            options.debug,
-        )
-        self.live = LiveTrial(
-            settings, self.scene, self.hub, self.tuner, options.robot, options.start, options.human
-        )
+        self.live = LiveTrial(options.trial, self.scene, self.hub, self.tuner)
         self.notices: list[tuple[str, int]] = []
         self.clock = pygame.time.Clock()
         self.frame_no = 0
@@ -211,7 +199,7 @@ class App:
 
     def save_screenshot(self, path: str | None = None) -> str:
         """Save the current frame as PNG (default: next to the recordings); the path written."""
-        return save_png(self.screen, path, self.opts.record)
+        return save_png(self.screen, path, self.opts.trial.out)
 
     # --- events -------------------------------------------------------------------------
     def handle_event(self, event: pygame.event.Event) -> None:
@@ -342,4 +330,4 @@ def _terminate_as_interrupt() -> None:
 def run_default() -> int:
     """`python main.py` with a display: the lab scene with IC-MPC (else `straight`)."""
     robot = "icmpc" if "icmpc" in AGENTS else "straight"
-    return App(AppOptions(robot=robot)).run()
+    return App(AppOptions(TrialSpec(robot=robot, human="keyboard"))).run()

@@ -14,15 +14,18 @@ import numpy as np  # noqa: E402
 import pygame  # noqa: E402
 import pytest  # noqa: E402
 
+from agents.spec import TrialSpec  # noqa: E402
 from sandbox import input as inp  # noqa: E402
 from sandbox.app import App, AppOptions  # noqa: E402
 from sandbox.ui.render import Overlays  # noqa: E402
 from tests.test_input import FakeJoystick, added, axis, removed  # noqa: E402
 
 
-def make_app(tmp_path: Path, **kw: object) -> App:
+def make_app(tmp_path: Path, overlays: Overlays | None = None, **trial: object) -> App:
+    """The app on a first trial of `trial` fields (the keyboard walking the person)."""
     hub = inp.InputHub(joystick_factory=FakeJoystick)
-    opts = AppOptions(record=str(tmp_path), pace=False, **kw)  # type: ignore[arg-type]
+    spec = TrialSpec(human="keyboard", out=str(tmp_path), **trial)  # type: ignore[arg-type]
+    opts = AppOptions(spec, pace=False, overlays=overlays or Overlays())
     return App(opts, hub=hub)
 
 
@@ -290,7 +293,7 @@ def test_bad_start_is_a_one_line_error(tmp_path: Path, capsys) -> None:  # type:
 def test_the_tour_turns_pages_and_hands_over_the_controls(tmp_path: Path) -> None:
     from sandbox.ui.tour import PAGES, Tour
 
-    app = App(AppOptions(record=str(tmp_path), pace=False), tour=Tour())
+    app = App(AppOptions(TrialSpec(human="keyboard", out=str(tmp_path)), pace=False), tour=Tour())
     try:
         frames(app, 3)
         assert app.live.human == PAGES[0].human and app.world_rect.h < app.screen.get_height()

@@ -35,8 +35,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--page: expected 1..{len(PAGES)}, got {args.page}")
     tour = Tour()
     tour.index = args.page - 1
+    from agents.spec import TrialSpec
+
     opts = AppOptions(
-        record=None if args.no_record else args.record,
+        TrialSpec(human="keyboard", out=None if args.no_record else args.record),
         size=parse_size(args.size),
         fps=args.fps,
         frames=args.frames,

@@ -96,18 +96,22 @@ def run(args: argparse.Namespace) -> int:
     robot = args.robot or ("icmpc" if "icmpc" in AGENTS else "straight")
     if args.robot is None and robot == "icmpc" and len(scene.obstacles) > 1:
         robot = "icmpc:paper"  # the released model knows one obstacle; the paper's knows m
+    from agents.spec import TrialSpec
     from sandbox.app import App, AppOptions
 
-    opts = AppOptions(
+    trial = TrialSpec(
         scene=args.scene,
         start=args.start,
         robot=robot,
         human=args.human,
         seed=args.seed,
         max_time=args.max_time,
-        record=None if args.no_record else args.record,
+        out=None if args.no_record else args.record,
         overrides=overrides_from(args),
         debug=args.debug,
+    )
+    opts = AppOptions(
+        trial,
         size=parse_size(args.size),
         fps=args.fps,
         frames=args.frames,

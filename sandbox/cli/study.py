@@ -53,6 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, run and report the study."""
+    from agents.spec import TrialSpec
     from sandbox.analysis import StudyError
     from sandbox.cli import UsageError
     from sandbox.cli.common import overrides_from
@@ -71,16 +72,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--max-time: expected a positive duration in s, got {args.max_time}")
     _check_names(robots, args.human)
     starts = tuple(s.strip() for s in (args.starts or "").split(",") if s.strip())
-    cfg = StudyConfig(
-        scene=args.scene,
-        robots=robots,
-        participants=args.participants,
-        seed=args.seed,
-        human=args.human,
-        starts=starts,
-        max_time=args.max_time,
-        overrides=overrides_from(args),
+    trial = TrialSpec(
+        scene=args.scene, human=args.human, max_time=args.max_time, overrides=overrides_from(args)
     )
+    cfg = StudyConfig(trial, robots, args.participants, args.seed, starts)
     _check_trial(cfg)
     recordings_folder(args.out)
     n_jobs = args.jobs if args.jobs > 0 else default_jobs()
@@ -95,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    summary = write_study(run, args.out, notes=_notes(run.config.human))
+    summary = write_study(run, args.out, notes=_notes(run.config.trial.human))
     _print(summary, args.out)
     return 0
 
@@ -124,7 +119,7 @@ def _check_trial(cfg: StudyConfig) -> None:
     from scenes.loader import load_scene
 
     first: dict[str, PlannedTrial] = {}
-    for trial in plan_trials(cfg, cfg.starts or load_scene(cfg.scene).start_names):
+    for trial in plan_trials(cfg, cfg.starts or load_scene(cfg.trial.scene).start_names):
         first.setdefault(trial.robot, trial)
     for trial in first.values():
         check_trial_starts(spec_for(cfg, trial, Path(".")))

@@ -40,26 +40,28 @@ from sandbox.analysis.design import condition_order, trial_seed
 PLAN_VERSION = 1
 
 
+def _study_trial() -> TrialSpec:
+    return TrialSpec(human="population")
+
+
 @dataclass(frozen=True)
 class StudyConfig:
     """The arguments of a simulated study (what `plan.json` records).
 
     Attributes:
-        scene: scene name or path. robots: the conditions, robot specs in this order.
+        trial: what every trial shares: the scene, the simulated person ("population" gives
+            participant k `population:k`), max_time and the overrides (robot, start and seed
+            are each trial's own).
+        robots: the conditions, robot specs in this order.
         participants: number of simulated participants. seed: the study's base seed.
-        human: the simulated person; "population" gives participant k `population:k`.
         starts: start configurations per condition, in order (empty: the scene's, in order).
-        max_time: s per trial. overrides: `{section: {key: value}}` for every trial.
     """
 
-    scene: str = "lab"
+    trial: TrialSpec = field(default_factory=_study_trial)
     robots: tuple[str, ...] = ("icmpc", "vanilla")
     participants: int = 24
     seed: int = 0
-    human: str = "population"
     starts: tuple[str, ...] = ()
-    max_time: float = 60.0
-    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -78,7 +80,8 @@ class PlannedTrial:
 
 def human_for(cfg: StudyConfig, participant: int) -> str:
     """The person spec of participant k."""
-    return f"population:{participant}" if cfg.human == "population" else cfg.human
+    human = cfg.trial.human
+    return f"population:{participant}" if human == "population" else human
 
 
 def plan_trials(cfg: StudyConfig, starts: tuple[str, ...]) -> list[PlannedTrial]:
@@ -109,26 +112,33 @@ def plan_trials(cfg: StudyConfig, starts: tuple[str, ...]) -> list[PlannedTrial]
 
 def spec_for(cfg: StudyConfig, trial: PlannedTrial, trials_dir: Path) -> TrialSpec:
     """The `TrialSpec` of a planned trial (its run directory is trials/KEY)."""
-    overrides = {s: dict(t) for s, t in cfg.overrides.items()}
-    if cfg.human == "population":
+    overrides = {s: dict(t) for s, t in cfg.trial.overrides.items()}
+    if cfg.trial.human == "population":
         overrides.setdefault("population", {}).setdefault("seed", cfg.seed)
-    return TrialSpec(
-        scene=cfg.scene,
+    return cfg.trial.but(
         start=trial.start,
         robot=trial.robot,
         human=trial.human,
         seed=trial.seed,
-        max_time=cfg.max_time,
         out=str(trials_dir),
         overrides=overrides,
         name=trial.key,
     )
 
 
-def _config_json(cfg: StudyConfig) -> dict[str, Any]:
-    d = asdict(cfg)
-    d["robots"], d["starts"] = list(cfg.robots), list(cfg.starts)
-    return d
+def config_json(cfg: StudyConfig) -> dict[str, Any]:
+    """The study's arguments as plan.json records them (one flat table)."""
+    t = cfg.trial
+    return {
+        "scene": t.scene,
+        "robots": list(cfg.robots),
+        "participants": cfg.participants,
+        "seed": cfg.seed,
+        "human": t.human,
+        "starts": list(cfg.starts),
+        "max_time": t.max_time,
+        "overrides": t.overrides,
+    }
 
 
 def write_plan(out: Path, cfg: StudyConfig, starts: tuple[str, ...]) -> list[PlannedTrial]:
@@ -143,7 +153,7 @@ def write_plan(out: Path, cfg: StudyConfig, starts: tuple[str, ...]) -> list[Pla
     out.mkdir(parents=True, exist_ok=True)
     plan = {
         "version": PLAN_VERSION,
-        "config": _config_json(cfg),
+        "config": config_json(cfg),
         "starts": list(starts),
         "trials": [{**asdict(t), "order": list(t.order)} for t in trials],
     }
@@ -166,15 +176,18 @@ def read_plan(out: Path, cfg: StudyConfig | None) -> tuple[StudyConfig, list[Pla
         raise StudyError(str(path), "(document)", f"JSON ({exc})") from None
     try:
         c = plan["config"]
-        recorded = StudyConfig(
+        trial = TrialSpec(
             scene=c["scene"],
+            human=c["human"],
+            max_time=float(c["max_time"]),
+            overrides=c.get("overrides") or {},
+        )
+        recorded = StudyConfig(
+            trial,
             robots=tuple(c["robots"]),
             participants=int(c["participants"]),
             seed=int(c["seed"]),
-            human=c["human"],
             starts=tuple(c["starts"]),
-            max_time=float(c["max_time"]),
-            overrides=c.get("overrides") or {},
         )
         trials = [PlannedTrial(**{**t, "order": tuple(t["order"])}) for t in plan["trials"]]
     except (KeyError, TypeError, ValueError) as exc:
@@ -184,8 +197,8 @@ def read_plan(out: Path, cfg: StudyConfig | None) -> tuple[StudyConfig, list[Pla
             f"the plan a study writes (config and trials); it cannot be read "
             f"({type(exc).__name__}: {exc}); run the study again in a new --out",
         ) from None
-    if cfg is not None and _config_json(cfg) != _config_json(recorded):
-        diff = [k for k, v in _config_json(cfg).items() if _config_json(recorded)[k] != v]
+    if cfg is not None and config_json(cfg) != config_json(recorded):
+        diff = [k for k, v in config_json(cfg).items() if config_json(recorded)[k] != v]
         raise StudyError.saying(
             str(path),
             ", ".join(diff),
@@ -258,7 +271,7 @@ def run_study(
         cfg, trials = read_plan(out, cfg)
         starts = cfg.starts or tuple(json.loads((out / "plan.json").read_text())["starts"])
     else:
-        scene = load_scene(cfg.scene)
+        scene = load_scene(cfg.trial.scene)
         starts = cfg.starts or scene.start_names
         for s in starts:
             scene.start(s)  # fail early, naming the valid starts

@@ -70,11 +70,9 @@ def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict
 
 
 def _cfg(cfg: Any) -> dict[str, Any]:
-    from dataclasses import asdict
+    from sandbox.simstudy.study import config_json
 
-    d = asdict(cfg)
-    d["robots"], d["starts"] = list(cfg.robots), list(cfg.starts)
-    return d
+    return config_json(cfg)
 
 
 def _scene(run: Any, scene_from_record: Any) -> Any:

@@ -6,7 +6,6 @@ clock."""
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -26,18 +25,6 @@ KEYBOARD = ("keyboard", "interactive", "pad", "joystick")  # --human names for t
 TITLES = {"icmpc": "IC-MPC", "vanilla": "Vanilla-MPC", "icmpc:paper": "IC-MPC (paper)"}
 
 
-@dataclass(frozen=True)
-class TrialSettings:
-    """What every trial of a session shares (from the command line)."""
-
-    scene: str = "lab"
-    seed: int = 0
-    max_time: float = 60.0  # s
-    record: str | None = "recordings"  # folder for the run directories, None: no recording
-    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
-    debug: bool = False  # record rollouts and every info array
-
-
 def controller_cycle(first: str) -> list[str]:
     """`first`, then the study's controllers that are registered, in order."""
     return [first] + [c for c in CONTROLLERS if c != first and split_spec(c)[0] in AGENTS]
@@ -46,19 +33,11 @@ def controller_cycle(first: str) -> list[str]:
 class LiveTrial:
     """The current trial and the session's history of trials."""
 
-    def __init__(
-        self,
-        settings: TrialSettings,
-        scene: Scene,
-        hub: InputHub,
-        tuner: Tuner,
-        robot: str,
-        start: str,
-        human: str,
-    ) -> None:
-        self.settings, self.scene, self.hub, self.tuner = settings, scene, hub, tuner
-        self.robot, self.start, self.human = robot, start, human
-        self.cycle = controller_cycle(robot)
+    def __init__(self, spec: TrialSpec, scene: Scene, hub: InputHub, tuner: Tuner) -> None:
+        """`spec` is the first trial; later trials change its robot, start and person."""
+        self.spec, self.scene, self.hub, self.tuner = spec, scene, hub, tuner
+        self.robot, self.start, self.human = spec.robot, spec.start, spec.human
+        self.cycle = controller_cycle(spec.robot)
         self.runner: EpisodeRunner | None = None
         self.agent: Any = None
         self.defaults: Any = None  # the config the agent was built with (tuning reset)
@@ -80,7 +59,7 @@ class LiveTrial:
         return self.human in KEYBOARD
 
     def _make_agent(self, robot: str) -> TunedAgent:
-        agent = make_agent(robot, self.settings.overrides)
+        agent = make_agent(robot, self.spec.overrides)
         if hasattr(agent, "attach") and split_spec(robot)[0] == "teleop":
             agent.attach(self.hub.robot_command)
         self.defaults = getattr(agent, "config", None)
@@ -99,19 +78,8 @@ class LiveTrial:
         self.discard("aborted", "operator started a new trial")
         robot, start, human = robot or self.robot, start or self.start, human or self.human
         agent = self._make_agent(robot)
-        s = self.settings
         live_person = human in KEYBOARD
-        spec = TrialSpec(
-            scene=s.scene,
-            start=start,
-            robot=robot,
-            human="keyboard" if live_person else human,
-            seed=s.seed,
-            max_time=s.max_time,
-            out=s.record,
-            overrides=s.overrides,
-            debug=s.debug,
-        )
+        spec = self.spec.but(robot=robot, start=start, human="keyboard" if live_person else human)
         person = HubHuman(self.hub) if live_person else None
         runner = build_trial(spec, scene=self.scene, agent=agent, human=person)
         runner.reset()
