@@ -333,7 +333,7 @@ def test_files_that_are_not_what_a_command_reads_are_one_line(tmp_path: Path, ca
             ["rollout", "--human", f"replay:{binary}", "--out", str(tmp_path / "out")],
             "missing (not a complete run directory)",
         ),
-        (["analyze", str(study)], "session.json: expected a session file in JSON"),
+        (["analyze", str(study)], "session.json: file: expected a session file in JSON"),
     ]
     for argv, message in cases:
         assert main(argv) == 2, argv
@@ -350,7 +350,7 @@ def test_a_session_without_its_copy_of_the_study_cannot_resume(tmp_path: Path, c
     capsys.readouterr()
     (out / "short" / "P1" / "study.toml").unlink()
     assert main([*argv, "--resume"]) == 2
-    assert "study.toml: missing; a session resumes from its own copy" in capsys.readouterr().err
+    assert "study.toml: file: missing; a session resumes from its own copy" in capsys.readouterr().err
 
 
 def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_starts(
@@ -386,7 +386,7 @@ def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_start
 @pytest.mark.parametrize(
     ("text", "problem"),
     [
-        ("[]", "(document): expected a JSON object, got list"),
+        ("[]", "(document): expected a JSON object, got []"),
         ("{}", "participant: expected the participant ID (the key is missing)"),
         (
             '{"participant": "P1", "k": 0, "status": "x", "order": [], "conditions": {},'

@@ -186,7 +186,7 @@ def test_bad_names_and_files_exit_2_with_one_line(
 ) -> None:
     out = str(tmp_path / "rec")
     assert main(["pilot", "--participant", "../x", "--auto", "--out", out]) == 2
-    assert "participant '../x': expected 1-64 letters" in capsys.readouterr().err
+    assert "participant: '../x': expected 1-64 letters" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "rec").exists()
     bad = tmp_path / "bad.toml"
     bad.write_text("[conditions.a]\nrobot = 'vrnn'\n")

@@ -157,5 +157,6 @@ def test_a_plan_that_is_not_a_study_plan_is_one_line_on_resume(tmp_path: Path, c
         (out / "plan.json").write_text(text, encoding="utf-8")
         assert main([*ARGS, "--out", str(out), "--resume"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith(f"error: {out / 'plan.json'}: (document): expected"), err
+        assert err.startswith(f"error: {out / 'plan.json'}: "), err
+        assert ": (document): expected" in err or ": file: expected JSON" in err, err
         assert len(err.splitlines()) == 1, err

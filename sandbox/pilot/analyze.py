@@ -28,7 +28,7 @@ from agents.recording import RecordingError
 from sandbox.analysis import report, stats
 from sandbox.pilot import questionnaires as qn
 from sandbox.pilot.session import FINAL
-from sandbox.pilot.session_schema import session_shape_problem
+from sandbox.pilot.session_schema import read_session_file
 
 SUBSCALE_LABELS = {
     "warmth": "Warmth",
@@ -45,14 +45,7 @@ def load_sessions(root: str | Path) -> list[tuple[Path, dict[str, Any]]]:
         raise RecordingError(f"{root}: expected a study folder (recordings/STUDY)")
     out = []
     for path in sorted(root.glob("*/session.json")):
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise RecordingError(f"{path}: expected a session file in JSON ({exc})") from None
-        problem = session_shape_problem(data)
-        if problem:
-            raise RecordingError(f"{path}: {problem}")
-        out.append((path.parent, data))
+        out.append((path.parent, read_session_file(path)))
     if not out:
         raise RecordingError(f"{root}: expected PARTICIPANT/session.json files; found none")
     return sorted(out, key=lambda s: s[1]["participant"])

@@ -26,22 +26,18 @@ from typing import Any
 
 from sandbox.pilot.protocol import Step, Study, parse_study, participant_number
 from sandbox.pilot.questionnaires import check_answer, item_order
-from sandbox.pilot.session_schema import session_shape_problem
+from sandbox.pilot.session_schema import SessionError, read_session_file
 
 FORMAT = 1
 NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
 FINAL = ("done", "aborted")  # attempt statuses that complete a trial step
 
 
-class SessionError(ValueError):
-    """A session that cannot be started or resumed; the message says why and what to do."""
-
-
 def check_name(text: str, what: str) -> str:
     """`text` if it is 1-64 letters, digits, '-' or '_'; raises SessionError otherwise."""
     if not NAME_RE.fullmatch(text or ""):
         raise SessionError(
-            f"{what} {text!r}: expected 1-64 letters, digits, '-' or '_' (no paths, no spaces)"
+            what, repr(text), "1-64 letters, digits, '-' or '_' (no paths, no spaces)"
         )
     return text
 
@@ -87,9 +83,11 @@ class Session:
         k = participant_number(participant)
         folder = Path(root) / study.name / participant
         if folder.exists():
-            raise SessionError(
-                f"{folder}: participant {participant} already has a session; use --resume to "
-                "continue it, or choose another participant ID (nothing was overwritten)"
+            raise SessionError.saying(
+                str(folder),
+                "session.json",
+                f"participant {participant} already has a session; use --resume to continue it, "
+                "or choose another participant ID (nothing was overwritten)",
             )
         folder.mkdir(parents=True)
         (folder / "runs").mkdir()
@@ -126,27 +124,27 @@ class Session:
         folder = Path(root) / study_name / participant
         path = folder / "session.json"
         if not path.is_file():
-            raise SessionError(f"{path}: no session to resume; start one without --resume")
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise SessionError(f"{path}: expected a session file in JSON ({exc})") from None
-        problem = session_shape_problem(data)
-        if problem:
-            raise SessionError(f"{path}: {problem}")
+            raise SessionError.saying(
+                str(path), "file", "no session to resume; start one without --resume"
+            )
+        data = read_session_file(path)
         copy = folder / "study.toml"
         try:
             text = copy.read_text(encoding="utf-8")
         except FileNotFoundError:
-            raise SessionError(
-                f"{copy}: missing; a session resumes from its own copy of the study"
+            raise SessionError.saying(
+                str(copy), "file", "missing; a session resumes from its own copy of the study"
             ) from None
         except UnicodeDecodeError:
-            raise SessionError(f"{copy}: expected the session's study file as UTF-8 text") from None
+            raise SessionError(
+                str(copy), "file", "the session's study file as UTF-8 text"
+            ) from None
         study = parse_study(text, str(copy), study_name)
         session = cls(folder, study, data)
         if [_step_dict(s) for s in session.steps] != data["plan"]:
-            raise SessionError(f"{path}: the plan no longer matches {folder / 'study.toml'}")
+            raise SessionError.saying(
+                str(path), "plan", f"no longer matches {folder / 'study.toml'}"
+            )
         for trial in data["trials"]:
             if trial["status"] == "running":
                 trial.update(status="interrupted", ended=None, reason="session stopped")

@@ -173,7 +173,7 @@ def read_plan(out: Path, cfg: StudyConfig | None) -> tuple[StudyConfig, list[Pla
             str(out), "plan.json", "no study to resume here; run the study without --resume"
         ) from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise StudyError(str(path), "(document)", f"JSON ({exc})") from None
+        raise StudyError(str(path), "file", f"JSON ({exc})") from None
     try:
         c = plan["config"]
         trial = TrialSpec(
