@@ -15,11 +15,15 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from datetime import datetime
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from agents.config import ConfigError, to_dict
 
-__all__ = ["DRIVERS", "TrialSpec", "describe", "trial_meta"]
+if TYPE_CHECKING:
+    from agents.protocols import Agent, Driver
+    from agents.runner import EpisodeRunner, SafetyFilter
+
+__all__ = ["DRIVERS", "TrialSpec", "describe", "runner_for", "trial_meta"]
 
 DRIVERS = ("sim", "fake", "stretch")  # the simulator, the fake robot and lab, the real robot
 
@@ -141,3 +145,42 @@ def trial_meta(
     if spec.driver == "sim":
         meta["debug"] = spec.debug
     return meta
+
+
+def runner_for(
+    spec: TrialSpec,
+    scene: Any,
+    driver: Driver,
+    agent: Agent,
+    human: Any,
+    configs: Mapping[str, Any],
+    safety: SafetyFilter | None,
+) -> EpisodeRunner:
+    """The `EpisodeRunner` of `spec` on `driver`, recorded under `spec.out` (if set) with the
+    metadata of `trial_meta`; `configs` must hold the trial's `"loop"` config.
+
+    Raises:
+        ConfigError: rates that do not fit together (the loop's control rate and the driver's
+            tick rate), naming `loop.control_hz`.
+    """
+    from agents.recording import RunRecorder
+    from agents.runner import EpisodeRunner
+
+    recorder = None
+    if spec.out is not None:
+        recorder = RunRecorder(spec.out, spec.name or spec.run_name(), debug=spec.debug)
+    meta = trial_meta(spec, scene, agent, human, configs)
+    try:
+        return EpisodeRunner(
+            driver,
+            agent,
+            scene,
+            spec.start,
+            spec.seed,
+            loop=configs["loop"],
+            recorder=recorder,
+            safety=safety,
+            meta=meta,
+        )
+    except ValueError as exc:  # rates that do not fit together: a setting, not a bug
+        raise ConfigError(f"loop.{exc}") from None

@@ -48,26 +48,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--human", default="committed:left")
     p.add_argument("--profile", action="store_true", help="profile one run and print the top")
     args = p.parse_args(argv)
-    base = dict(
-        scene=args.scene,
-        start=args.start,
-        robot=args.robot,
-        human=args.human,
-        max_time=args.max_time,
-    )
+    base = TrialSpec(
+        scene=args.scene, start=args.start, robot=args.robot, human=args.human, out=None
+    ).but(max_time=args.max_time)
     if args.profile:
         prof = cProfile.Profile()
         prof.enable()
-        one_run(TrialSpec(**base, out=None))  # type: ignore[arg-type]
+        one_run(base)
         prof.disable()
         pstats.Stats(prof).sort_stats("tottime").print_stats(25)
         return 0
     results: dict[str, list[tuple[float, int]]] = {"no recorder": [], "recorder": []}
     with tempfile.TemporaryDirectory() as tmp:
-        one_run(TrialSpec(**{**base, "max_time": 1.0}, out=None))  # type: ignore[arg-type]
+        one_run(base.but(max_time=1.0))
         for i in range(args.runs):
             for label, out in (("no recorder", None), ("recorder", tmp)):
-                spec = TrialSpec(**base, out=out, name=f"bench{i}")  # type: ignore[arg-type]
+                spec = base.but(out=out, name=f"bench{i}")
                 wall, ticks, kind = one_run(spec)
                 results[label].append((wall, ticks))
     print(

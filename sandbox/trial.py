@@ -10,11 +10,10 @@ from __future__ import annotations
 
 from agents.config import ConfigError
 from agents.protocols import Agent, HumanInput
-from agents.recording import RunRecorder
 from agents.registry import make_agent, make_human, section_config
 from agents.runner import EpisodeRunner
 from agents.safety import SafetyLayer
-from agents.spec import TrialSpec, trial_meta
+from agents.spec import TrialSpec, runner_for
 from scenes.loader import load_scene
 from scenes.model import Scene
 
@@ -47,28 +46,11 @@ def build_trial(
     agent = agent or make_agent(spec.robot, ov)
     human = human or make_human(spec.human, ov)
     driver = SimDriver(human, world_cfg)
-    recorder = None
-    if spec.out is not None:
-        recorder = RunRecorder(spec.out, spec.name or spec.run_name(), debug=spec.debug)
     configs = {"world": world_cfg, "loop": loop, "safety": safety_cfg}
-    meta = trial_meta(spec, scene, agent, human, configs)
     # the robot's safety layer runs here too, so pilots rehearse it; plan overruns are only
     # recorded in the simulator (safety.overrun = "record"), so a loaded machine changes no run
     safety = SafetyLayer(safety_cfg) if safety_cfg.enabled else None
-    try:
-        return EpisodeRunner(
-            driver,
-            agent,
-            scene,
-            spec.start,
-            spec.seed,
-            loop=loop,
-            recorder=recorder,
-            safety=safety,
-            meta=meta,
-        )
-    except ValueError as exc:  # rates that do not fit together: a setting, not a bug
-        raise ConfigError(f"loop.{exc}") from None
+    return runner_for(spec, scene, driver, agent, human, configs, safety)
 
 
 def check_trial_starts(spec: TrialSpec) -> None:

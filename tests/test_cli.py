@@ -350,7 +350,9 @@ def test_a_session_without_its_copy_of_the_study_cannot_resume(tmp_path: Path, c
     capsys.readouterr()
     (out / "short" / "P1" / "study.toml").unlink()
     assert main([*argv, "--resume"]) == 2
-    assert "study.toml: file: missing; a session resumes from its own copy" in capsys.readouterr().err
+    assert (
+        "study.toml: file: missing; a session resumes from its own copy" in capsys.readouterr().err
+    )
 
 
 def test_a_robot_that_refuses_the_scene_stops_a_batch_or_a_pilot_before_it_starts(

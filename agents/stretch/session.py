@@ -13,7 +13,7 @@ from agents.recording import RunRecorder
 from agents.registry import make_agent, make_human, section_config
 from agents.runner import EpisodeRunner, LoopConfig
 from agents.safety import SafetyConfig, SafetyLayer
-from agents.spec import TrialSpec, trial_meta
+from agents.spec import TrialSpec, runner_for
 from agents.stretch.clock import VirtualClock
 from agents.stretch.driver import StretchDriver
 from agents.stretch.fake import FakeLab, RehearsalDriver
@@ -86,21 +86,8 @@ def build_robot_session(spec: TrialSpec) -> RobotSession:
             raise ConfigError("--mocap: expected natnet://SERVER for the real robot")
         source = open_source(spec.mocap, mocap_cfg)
         driver = StretchDriver(source, stretch_cfg, mocap_config=mocap_cfg, dry_run=spec.dry_run)
-    recorder = None
-    if spec.out is not None:
-        recorder = RunRecorder(spec.out, spec.name or spec.run_name())
     configs = {"stretch": stretch_cfg, "mocap": mocap_cfg, "safety": safety_cfg, "loop": loop}
-    meta = trial_meta(spec, scene, agent, person, configs)
     safety = SafetyLayer(safety_cfg)
-    runner = EpisodeRunner(
-        driver,
-        agent,
-        scene,
-        spec.start,
-        spec.seed,
-        loop=loop,
-        recorder=recorder,
-        safety=safety,
-        meta=meta,
-    )
+    runner = runner_for(spec, scene, driver, agent, person, configs, safety)
+    recorder = runner.recorder if isinstance(runner.recorder, RunRecorder) else None
     return RobotSession(spec, runner, safety, driver, lab, recorder)

@@ -8,9 +8,13 @@ import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from agents.config import load_config_file, merge_overrides, parse_set_options
+
+if TYPE_CHECKING:
+    from agents.runner import EpisodeResult, EpisodeRunner
+    from agents.spec import TrialSpec
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -90,6 +94,29 @@ def overrides_from(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     merged = merge_overrides(from_file, from_cli)
     check_values(merged)
     return merged
+
+
+def spec_from_args(args: argparse.Namespace, **fields: Any) -> TrialSpec:
+    """The `TrialSpec` of the trial arguments (`--scene --start ... --out`, `--set`/`--config`
+    and whatever else of the spec's fields `args` holds); `fields` win."""
+    import dataclasses
+
+    from agents.spec import TrialSpec
+
+    names = {f.name for f in dataclasses.fields(TrialSpec)} - {"overrides"}
+    given = {k: v for k, v in vars(args).items() if k in names}
+    return TrialSpec(**{**given, "overrides": overrides_from(args), **fields})
+
+
+def run_interruptible(runner: EpisodeRunner) -> EpisodeResult | None:
+    """`runner.run()`; on Ctrl-C (the trial recorded as aborted) say where its recording was
+    kept and return None (the command then exits with 130)."""
+    try:
+        return runner.run()
+    except KeyboardInterrupt:
+        path = getattr(runner.recorder, "path", None)
+        print(f"aborted (Ctrl-C); recording kept: {path or 'none'}", file=sys.stderr)
+        return None
 
 
 def recordings_folder(out: str, what: str = "recordings") -> str:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import os
-import sys
 
 DISPLAY_VARIABLES = ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")
 DEMO = (("side", "left"), ("behind", "left"), ("front", "right"))  # (start, the person's side)
@@ -37,7 +36,7 @@ def headless_demo(out: str = "recordings") -> int:
     from agents.spec import TrialSpec
     from sandbox.analysis.metrics import trial_metrics
     from sandbox.cli import COMMANDS
-    from sandbox.cli.common import recordings_folder
+    from sandbox.cli.common import recordings_folder, run_interruptible
     from sandbox.trial import build_trial
 
     robots = [r for r in ROBOTS if r in AGENTS] or ["straight"]
@@ -52,12 +51,8 @@ def headless_demo(out: str = "recordings") -> int:
     for seed, (start, side) in enumerate(DEMO):
         for robot in robots:
             spec = TrialSpec("lab", start, robot, f"committed:{side}", seed, out=out)
-            runner = build_trial(spec)
-            try:
-                result = runner.run()
-            except KeyboardInterrupt:
-                path = getattr(runner.recorder, "path", None)
-                print(f"aborted (Ctrl-C); recording kept: {path}", file=sys.stderr)
+            result = run_interruptible(build_trial(spec))
+            if result is None:
                 return 130
             m = trial_metrics(load_recording(result.recording)) if result.recording else {}
             settled = m.get("t_low_entropy_s")

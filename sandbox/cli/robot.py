@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from sandbox.cli.common import add_settings_arguments, overrides_from, positive_float, seed
+from sandbox.cli.common import add_settings_arguments, positive_float, seed, spec_from_args
 
 HELP = "run a trial on the Stretch (or --driver fake) with a terminal operator console"
 
@@ -55,27 +55,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the session, run it under the console, print the outcome and the recording."""
-    from agents.spec import TrialSpec
     from agents.stretch.console import Console
     from agents.stretch.driver import StretchError
     from agents.stretch.mocap import MocapError
     from agents.stretch.session import build_robot_session
 
-    spec = TrialSpec(
-        scene=args.scene,
-        start=args.start,
-        robot=args.robot,
-        driver=args.driver,
-        mocap=args.mocap,
-        dry_run=args.dry_run,
-        inject=tuple(args.inject or ()),
-        max_time=args.max_time,
-        seed=args.seed,
-        out=args.out,
-        overrides=overrides_from(args),
-        human=args.person,
-        speed=args.speed,
-    )
+    spec = spec_from_args(args, human=args.person, inject=tuple(args.inject or ()))
     session = build_robot_session(spec)
     dry = " (dry run)" if spec.dry_run else ""
     title = (

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from typing import TYPE_CHECKING, Any
 
-from sandbox.cli.common import add_trial_arguments, jobs, overrides_from, recordings_folder
+from sandbox.cli.common import (
+    add_trial_arguments,
+    jobs,
+    recordings_folder,
+    run_interruptible,
+    spec_from_args,
+)
 
 if TYPE_CHECKING:
     from agents.runner import EpisodeResult
@@ -76,20 +81,9 @@ def describe(s: dict[str, Any], t: float) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the trial and print its summary; Ctrl-C ends it as `aborted`, recording kept."""
-    from agents.spec import TrialSpec
     from sandbox.trial import build_trial, check_trial_starts
 
-    spec = TrialSpec(
-        scene=args.scene,
-        start=args.start,
-        robot=args.robot,
-        human=args.human,
-        seed=args.seed,
-        max_time=args.max_time,
-        out=recordings_folder(args.out),
-        overrides=overrides_from(args),
-        debug=args.debug,
-    )
+    spec = spec_from_args(args, out=recordings_folder(args.out))
     if args.trials != 1:
         from sandbox.cli import UsageError
         from sandbox.simstudy.batch import default_jobs, run_rollout_batch
@@ -98,12 +92,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--trials: expected at least 1, got {args.trials}")
         check_trial_starts(spec)
         return run_rollout_batch(spec, args.trials, args.jobs or default_jobs(), args.json)
-    runner = build_trial(spec)
-    try:
-        result = runner.run()
-    except KeyboardInterrupt:
-        path = getattr(runner.recorder, "path", None)
-        print(f"aborted (Ctrl-C); recording kept: {path or 'none'}", file=sys.stderr)
+    result = run_interruptible(build_trial(spec))
+    if result is None:
         return 130
     s = summary(result, spec)
     print(json.dumps(s) if args.json else describe(s, result.outcome.t))
