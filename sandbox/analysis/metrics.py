@@ -40,6 +40,7 @@ from agents.geometry import stick_ends
 from agents.icmpc import winding
 from agents.recording import Recording
 from sandbox.analysis import recorded, signals
+from sandbox.analysis.rows import Series
 from scenes.model import Scene
 from scenes.recorded import scene_from_record
 
@@ -199,7 +200,7 @@ def _outcome_from_meta(d: dict[str, Any]):  # type: ignore[no-untyped-def]
     return Outcome(d["kind"], d.get("cause", ""), float(d["t"]))
 
 
-def trial_series(rec: Recording, scene: Scene | None = None) -> dict[str, list[Any]]:
+def trial_series(rec: Recording, scene: Scene | None = None) -> Series:
     """Compact series for the study figures: the stick path at 10 Hz `(n, 2)` and the
     entropy in 0.1 s bins over the first 20 s (`plots.bin_series`)."""
     from sandbox.analysis.plots import bin_series

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from sandbox.analysis import stats
+from sandbox.analysis.rows import TrialRow
 
 LABELS = {"icmpc": "IC-MPC", "icmpc:paper": "IC-MPC (paper)", "vanilla": "Vanilla-MPC"}
 
@@ -53,7 +54,7 @@ def label(robot: str) -> str:
     return LABELS.get(robot, robot)
 
 
-def value(row: dict[str, Any], key: str) -> float:
+def value(row: TrialRow, key: str) -> float:
     """A numeric metric of a trial row (success as 0/1), NaN when missing."""
     m = row.get("metrics") or {}
     v = m.get(key, row.get(key))
@@ -62,12 +63,12 @@ def value(row: dict[str, Any], key: str) -> float:
     return float(v) if isinstance(v, int | float) and math.isfinite(v) else math.nan
 
 
-def _ok(row: dict[str, Any], key: str) -> bool:
+def _ok(row: TrialRow, key: str) -> bool:
     return not METRICS[key][2] or value(row, "success") == 1.0
 
 
 def participant_matrix(
-    rows: Sequence[dict[str, Any]], robots: Sequence[str], key: str, participants: int
+    rows: Sequence[TrialRow], robots: Sequence[str], key: str, participants: int
 ) -> np.ndarray:
     """`(participants, conditions)`: each participant's mean of `key` in each condition."""
     acc: dict[tuple[int, str], list[float]] = {}
@@ -82,7 +83,7 @@ def participant_matrix(
     return out
 
 
-def condition_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+def condition_summary(rows: Sequence[TrialRow]) -> dict[str, Any]:
     """Trial-level summary of one condition's rows."""
     n = len(rows)
     succ = sum(value(r, "success") == 1.0 for r in rows)
@@ -105,7 +106,7 @@ def condition_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def tests(rows: Sequence[dict[str, Any]], robots: Sequence[str], participants: int) -> dict:
+def tests(rows: Sequence[TrialRow], robots: Sequence[str], participants: int) -> dict:
     """Friedman + Kendall's W and Holm-corrected paired Wilcoxon per tested metric."""
     names = [label(r) for r in robots]
     out = {}
@@ -125,7 +126,7 @@ def _clean(x: Any) -> Any:
     return x
 
 
-def summarise(rows: Sequence[dict[str, Any]], robots: Sequence[str], participants: int) -> dict:
+def summarise(rows: Sequence[TrialRow], robots: Sequence[str], participants: int) -> dict:
     """The study's summary: per condition and the tests (JSON-ready, NaN as null)."""
     per = {label(r): condition_summary([x for x in rows if x.get("robot") == r]) for r in robots}
     return _clean(
@@ -137,7 +138,7 @@ def summarise(rows: Sequence[dict[str, Any]], robots: Sequence[str], participant
     )
 
 
-def breakdown(rows: Sequence[dict[str, Any]], robots: Sequence[str]) -> dict[str, Any]:
+def breakdown(rows: Sequence[TrialRow], robots: Sequence[str]) -> dict[str, Any]:
     """Success counts by start configuration and, for population participants, by decision
     style and gait: `{"start": {start: {condition: [successes, trials]}}, "person": ...}`."""
     out: dict[str, dict[str, dict[str, list[int]]]] = {"start": {}, "person": {}}

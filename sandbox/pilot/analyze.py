@@ -16,7 +16,6 @@ missing recordings, incomplete questionnaires and unfinished sessions.
 
 from __future__ import annotations
 
-import json
 import math
 from collections import Counter
 from pathlib import Path
@@ -26,6 +25,7 @@ import numpy as np
 
 from agents.recording import RecordingError
 from sandbox.analysis import report, stats
+from sandbox.analysis.writer import study_figures, write_outputs
 from sandbox.pilot import questionnaires as qn
 from sandbox.pilot.session import FINAL
 from sandbox.pilot.session_schema import read_session_file
@@ -186,9 +186,6 @@ def quality(sessions: list[tuple[Path, dict[str, Any]]], missing: list) -> dict[
 def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
     """Analyse the pilot in `root`; write summary.json, report.md and the figures into `out`
     (default: `root`). Returns the summary."""
-    from sandbox.analysis import plots
-    from scenes.recorded import scene_from_record
-
     root = Path(root)
     out = Path(out) if out is not None else root
     sessions = load_sessions(root)  # a folder that holds no study is refused before any write
@@ -197,21 +194,7 @@ def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
     names = list(labels.values())
     rows, missing = trial_rows(sessions, labels)
     summary = report.summarise(rows, names, len(sessions))
-    paths: dict[str, list[np.ndarray]] = {n: [] for n in names}
-    binned: dict[str, list[np.ndarray]] = {n: [] for n in names}
-    for r in rows:
-        s = r["series"]
-        paths[r["robot"]].append(np.asarray(s["stick_xy"], float).reshape(-1, 2))
-        binned[r["robot"]].append(
-            np.array([math.nan if x is None else x for x in s["entropy_binned"]])
-        )
-    figures = {}
-    if rows:
-        meta = json.loads((Path(rows[0]["recording"]) / "meta.json").read_text(encoding="utf-8"))
-        figures["trajectories"] = plots.trajectory_density(
-            scene_from_record(meta), paths, out / "trajectories.png"
-        ).name
-    figures["entropy"] = plots.entropy_over_time(binned, out / "entropy.png").name
+    figures = study_figures(rows, {n: n for n in names}, out)
     first = sessions[0][1]
     summary = {
         "study": {
@@ -226,10 +209,7 @@ def analyze(root: str | Path, out: str | Path | None = None) -> dict[str, Any]:
         "figures": figures,
         "trials": [{k: v for k, v in r.items() if k != "series"} for r in rows],
     }
-    report.write_json(out / "summary.json", summary)
-    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))  # NaN → null
-    (out / "report.md").write_text("\n".join(report_lines(summary)) + "\n", encoding="utf-8")
-    return summary
+    return write_outputs(out, summary, report_lines)
 
 
 def _fmt(d: dict[str, Any] | None) -> str:

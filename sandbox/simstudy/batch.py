@@ -22,8 +22,9 @@ from dataclasses import dataclass, replace
 from typing import IO, Any
 
 from agents.spec import TrialSpec
+from sandbox.analysis.rows import TrialRow
 
-Row = dict[str, Any]
+Row = TrialRow
 
 
 @dataclass(frozen=True)
@@ -101,22 +102,28 @@ def run_job(job: TrialJob) -> Row:
             result = build_trial(job.spec).run()
             o = result.outcome
             row.update(
-                outcome=o.kind,
-                cause=o.cause,
-                success=o.success,
-                completion_time_s=o.t if o.success else None,
-                sim_time_s=result.sim_time_s,
-                ticks=result.ticks,
-                recording=result.recording,
+                {
+                    "outcome": o.kind,
+                    "cause": o.cause,
+                    "success": o.success,
+                    "completion_time_s": o.t if o.success else None,
+                    "sim_time_s": result.sim_time_s,
+                    "ticks": result.ticks,
+                    "recording": result.recording,
+                }
             )
-        if (job.metrics or job.series) and row.get("recording"):
-            analysed = analyse(row["recording"], series=job.series)
-            if not job.analyse_only:  # the run's own summary is exact; keep it
-                keep = ("metrics", "series", "person")
-                analysed = {k: v for k, v in analysed.items() if k in keep}
-            row.update(analysed)
+        recording = row.get("recording")
+        if (job.metrics or job.series) and recording:
+            analysed = analyse(recording, series=job.series)
+            if job.analyse_only:
+                row.update(analysed)
+            else:  # the run's own summary is exact; keep it
+                for key in ("metrics", "series", "person"):
+                    if key in analysed:
+                        row[key] = analysed[key]  # type: ignore[literal-required]
     except Exception as exc:  # one broken trial must not take the batch down
-        row.update(outcome="error", cause=f"{type(exc).__name__}: {exc}", success=False)
+        cause = f"{type(exc).__name__}: {exc}"
+        row.update({"outcome": "error", "cause": cause, "success": False})
     row["wall_time_s"] = time.perf_counter() - t0
     return row
 
@@ -295,9 +302,9 @@ def run_rollout_batch(spec: TrialSpec, trials: int, jobs: int, as_json: bool) ->
     return 0
 
 
-def _flat(row: Row, spec: TrialSpec) -> Row:
+def _flat(row: Row, spec: TrialSpec) -> dict[str, Any]:
     """One trial as one JSON object: the rollout summary keys plus every metric."""
-    out = {
+    out: dict[str, Any] = {
         "trial": int(row["key"]),
         "scene": spec.scene,
         "start": spec.start,

@@ -36,6 +36,7 @@ import numpy as np
 from agents.spec import TrialSpec
 from sandbox.analysis import StudyError
 from sandbox.analysis.design import condition_order, trial_seed
+from sandbox.analysis.rows import TrialRow
 
 PLAN_VERSION = 1
 
@@ -244,7 +245,7 @@ class StudyRun:
     config: StudyConfig
     starts: tuple[str, ...]
     trials: list[PlannedTrial]
-    rows: list[dict[str, Any]]
+    rows: list[TrialRow]
     ran: int
     skipped: int
     run_wall_s: float
@@ -307,13 +308,15 @@ def run_study(
     for t in trials:
         row = by_key[t.key]
         row.update(
-            participant=t.participant,
-            robot=t.robot,
-            start=t.start,
-            position=t.position,
-            human=t.human,
-            order=list(t.order),
-            seed=t.seed,
+            {
+                "participant": t.participant,
+                "robot": t.robot,
+                "start": t.start,
+                "position": t.position,
+                "human": t.human,
+                "order": list(t.order),
+                "seed": t.seed,
+            }
         )
         ordered.append(row)
     return StudyRun(

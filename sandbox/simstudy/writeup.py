@@ -1,20 +1,17 @@
 """Write a simulated study's outputs: summary.json, report.md and the two figures.
 
-The numbers come from `sandbox.analysis.report` (the same tables a pilot analysis prints), the
-figures from `sandbox.analysis.plots`.
+Written by `sandbox.analysis.writer`, as a pilot's analysis is; this module says what the
+simulated study's report holds.
 """
 
 from __future__ import annotations
 
-import json
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from sandbox.analysis.report import breakdown_md, label, summarise, table_md, tests_md, write_json
+from sandbox.analysis.report import breakdown_md, label, summarise, table_md, tests_md
+from sandbox.analysis.writer import study_figures, write_outputs
 
 
 def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict[str, Any]:
@@ -22,30 +19,11 @@ def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict
 
     Returns the summary dict. `notes` are extra markdown paragraphs (e.g. the population).
     """
-    from sandbox.analysis import plots
-    from scenes.recorded import scene_from_record
-
     out = Path(out)
     cfg = run.config
     robots = list(cfg.robots)
     summary = summarise(run.rows, robots, cfg.participants)
-    paths: dict[str, list[np.ndarray]] = {label(r): [] for r in robots}
-    binned: dict[str, list[np.ndarray]] = {label(r): [] for r in robots}
-    for r in run.rows:
-        s = r.get("series")
-        if not s or r.get("robot") not in robots:
-            continue
-        paths[label(r["robot"])].append(np.asarray(s["stick_xy"], float).reshape(-1, 2))
-        binned[label(r["robot"])].append(
-            np.array([math.nan if x is None else x for x in s["entropy_binned"]])
-        )
-    scene = _scene(run, scene_from_record)
-    figures = {}
-    if scene is not None:
-        figures["trajectories"] = str(
-            plots.trajectory_density(scene, paths, out / "trajectories.png").name
-        )
-    figures["entropy"] = str(plots.entropy_over_time(binned, out / "entropy.png").name)
+    figures = study_figures(run.rows, {r: label(r) for r in robots}, out)
     rate = run.ran / run.run_wall_s if run.run_wall_s > 0 and run.ran else None
     timing = {
         "trials_run": run.ran,
@@ -62,27 +40,13 @@ def write_study(run: Any, out: str | Path, *, notes: Sequence[str] = ()) -> dict
         "figures": figures,
         "trials": [{k: v for k, v in r.items() if k != "series"} for r in run.rows],
     }
-    write_json(out / "summary.json", summary)
-    (out / "report.md").write_text(
-        "\n".join(_report_lines(summary, notes)) + "\n", encoding="utf-8"
-    )
-    return summary
+    return write_outputs(out, summary, lambda s: _report_lines(s, notes))
 
 
 def _cfg(cfg: Any) -> dict[str, Any]:
     from sandbox.simstudy.study import config_json
 
     return config_json(cfg)
-
-
-def _scene(run: Any, scene_from_record: Any) -> Any:
-    for r in run.rows:
-        rec = r.get("recording")
-        if rec and (Path(rec) / "meta.json").exists():
-            return scene_from_record(
-                json.loads((Path(rec) / "meta.json").read_text(encoding="utf-8"))
-            )
-    return None
 
 
 def _report_lines(summary: dict[str, Any], notes: Sequence[str]) -> list[str]:
