@@ -21,7 +21,14 @@ from agents.registry import AGENTS
 from agents.spec import TrialSpec
 from sandbox import input as inp
 from sandbox.ui.camera import CameraMouse
-from sandbox.ui.frames import PANEL_EVERY, FrameTimes, Presenter, frame_stats, save_png
+from sandbox.ui.frames import (
+    PANEL_EVERY,
+    FramePacer,
+    FrameTimes,
+    Presenter,
+    frame_stats,
+    save_png,
+)
 from sandbox.ui.hud import draw_banner, draw_caption, draw_help, draw_notices, draw_panel
 from sandbox.ui.live import LiveTrial
 from sandbox.ui.render import Overlays, View, WorldRenderer
@@ -86,11 +93,12 @@ class App:
         self.tuner = Tuner()
         self.live = LiveTrial(options.trial, self.scene, self.hub, self.tuner)
         self.notices: list[tuple[str, int]] = []
-        self.clock = pygame.time.Clock()
+        self.pacer = FramePacer(options.fps, pace=options.pace)
         self.frame_no = 0
         self.paused, self.step_once, self.help, self.quit = False, False, False, False
         self.speed_i, self._acc, self._done_frames = 0, 0.0, 0
         self.times = FrameTimes()
+        self.times.period_ms = self.pacer.period_ms
         self.presenter = Presenter()
         self.mouse = CameraMouse()
         self._layout()
@@ -293,11 +301,7 @@ class App:
         """Frames until quit (or `frames`), paced at `fps`; the trial is closed on every exit."""
         _terminate_as_interrupt()
         try:
-            while self.opts.frames is None or self.frame_no < self.opts.frames:
-                if not self.frame():
-                    break
-                if self.opts.pace:
-                    self.times.period_ms.append(float(self.clock.tick(self.opts.fps)))
+            self.pacer.run(self.frame, self.opts.frames)
             if self.opts.screenshot:
                 save_png(self.screen, self.opts.screenshot)
         except KeyboardInterrupt:

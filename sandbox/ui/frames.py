@@ -12,6 +12,7 @@ app's frame calls `runner.step()`, and timing is this module's only use of the c
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -97,6 +98,29 @@ class FrameTimes:
     def summary(self) -> str:
         """The `--stats` line: `frame_stats` of the work and the period."""
         return frame_stats(self.work_ms, self.period_ms)
+
+
+class FramePacer:
+    """The one pacing of every window (the sandbox, the pilot, the replay viewer): frames at
+    `fps` on `pygame.time.Clock`, the windows' only use of the wall clock. `pace=False` runs
+    frames back to back (benchmarks of the work per frame)."""
+
+    def __init__(self, fps: float, *, pace: bool = True) -> None:
+        self.fps, self.pace = fps, pace
+        self.clock = pygame.time.Clock()
+        self.period_ms: list[float] = []  # what `clock.tick(fps)` returned after each frame
+
+    def run(self, frame: Callable[[], bool], frames: int | None = None) -> int:
+        """Call `frame()` until it returns False or `frames` frames ran, pacing after each;
+        returns the number of frames that ran."""
+        n = 0
+        while frames is None or n < frames:
+            if not frame():
+                break
+            n += 1
+            if self.pace:
+                self.period_ms.append(float(self.clock.tick(self.fps)))
+        return n
 
 
 def frame_stats(work_ms: list[float], period_ms: list[float]) -> str:

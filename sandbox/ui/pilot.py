@@ -26,6 +26,7 @@ from sandbox.input import HubHuman, InputHub
 from sandbox.pilot.protocol import Step
 from sandbox.pilot.run import finish_trial, start_trial, stop_trial
 from sandbox.pilot.session import Session
+from sandbox.ui.frames import FramePacer
 from sandbox.ui.questionnaire import QuestionnaireScreen
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import Fonts
@@ -254,6 +255,16 @@ class PilotApp:
         self.closed = True
 
     # --- frames -----------------------------------------------------------------------------
+    def frame(self) -> bool:
+        """Events, update, draw and flip once; False once the window should close."""
+        for event in pygame.event.get():
+            self.handle(event)
+        if not self.closed:
+            self.update()
+            self.draw()
+            pygame.display.flip()
+        return not self.closed
+
     def update(self) -> None:
         """Advance the running trial by one frame's worth of ticks (one at 60 Hz)."""
         if self.state != "trial" or self.paused or self.runner is None:
@@ -281,15 +292,8 @@ def run_window(
     surface = pygame.display.set_mode((0, 0) if fullscreen else size, flags)
     pygame.display.set_caption(f"{session.study.name} - {session.data['participant']}")
     app = PilotApp(session, surface)
-    clock = pygame.time.Clock()
     try:
-        while not app.closed:
-            for event in pygame.event.get():
-                app.handle(event)
-            app.update()
-            app.draw()
-            pygame.display.flip()
-            clock.tick(FPS)
+        FramePacer(FPS).run(app.frame)
     except BaseException as exc:
         app.quit(f"{type(exc).__name__}: {exc}")
         raise

@@ -5,8 +5,6 @@ the PATH, .gif through Pillow)."""
 from __future__ import annotations
 
 import contextlib
-import shutil
-import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,6 +14,7 @@ import pygame
 from sandbox import input as inp
 from sandbox.replay import ReplayTrack
 from sandbox.ui import draw
+from sandbox.ui.frames import FramePacer
 from sandbox.ui.hud import EntropyTrace, HudState, draw_banner, draw_help, draw_panel
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import THEME, Fonts
@@ -104,7 +103,6 @@ class ReplayApp:
         self.hub = inp.InputHub(bindings=inp.REPLAY_BINDINGS)
         self.overlays = overlays or Overlays(model=None)
         self.t, self.playing, self.speed_i, self.help, self.quit = 0.0, True, 3, False, False
-        self.clock = pygame.time.Clock()
         self._scrub = False
 
     def do(self, action: str) -> None:
@@ -179,11 +177,8 @@ class ReplayApp:
 
     def run(self, frames: int | None = None) -> int:
         """Until Esc or `frames` frames."""
-        n = 0
         try:
-            while (frames is None or n < frames) and self.frame():
-                self.clock.tick(self.fps)
-                n += 1
+            FramePacer(self.fps).run(self.frame, frames)
         finally:
             pygame.quit()
         return 0
@@ -260,13 +255,13 @@ def _write_gif(
 
 
 def ffmpeg_exe() -> str | None:
-    """imageio-ffmpeg's bundled ffmpeg, else an `ffmpeg` on the PATH, else None."""
+    """The ffmpeg that imageio-ffmpeg writes with (its bundled binary), or None without it."""
     try:
         import imageio_ffmpeg
 
         return str(imageio_ffmpeg.get_ffmpeg_exe())
     except Exception:  # not installed, or its binary is missing
-        return shutil.which("ffmpeg")
+        return None
 
 
 def _write_ffmpeg(
@@ -277,53 +272,33 @@ def _write_ffmpeg(
     speed: float,
     overlays: Overlays | None,
 ) -> int:
-    exe = ffmpeg_exe()
-    if exe is None:
+    """H.264 through imageio-ffmpeg's `write_frames` (RGB frames in, yuv420p out)."""
+    if ffmpeg_exe() is None:
         raise RuntimeError(
-            "writing .mp4 needs ffmpeg: pip install 'cotransport[video]' (imageio-ffmpeg) or "
-            "install ffmpeg; or write a .gif"
+            "writing .mp4 needs imageio-ffmpeg: pip install -e '.[video]'; or write a .gif"
         )
-    w, h = size
-    cmd = [
-        exe,
-        "-y",
-        "-loglevel",
-        "error",
-        "-f",
-        "rawvideo",
-        "-pix_fmt",
-        "rgb24",
-        "-s",
-        f"{w}x{h}",
-        "-r",
-        f"{fps:g}",
-        "-i",
-        "-",
-        "-an",
-        "-vcodec",
-        "libx264",
-        "-pix_fmt",
-        "yuv420p",
-        "-crf",
-        "20",
-        "-preset",
-        "veryfast",
+    import imageio_ffmpeg
+
+    writer = imageio_ffmpeg.write_frames(
         path,
-    ]
+        size,
+        fps=fps,
+        codec="libx264",
+        quality=None,
+        macro_block_size=2,  # yuv420p needs even sizes; a multiple of 16 is not required
+        ffmpeg_log_level="error",
+        output_params=["-crf", "20", "-preset", "veryfast"],
+    )
     n = 0
-    with subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
-        assert proc.stdin is not None and proc.stderr is not None
-        try:
-            for surf in video_frames(track, size, fps, speed, overlays):
-                proc.stdin.write(pygame.image.tobytes(surf, "RGB"))
-                n += 1
-        except BrokenPipeError:  # ffmpeg stopped reading: its own message says why
-            pass
-        finally:
-            with contextlib.suppress(BrokenPipeError):
-                proc.stdin.close()
-            err = proc.stderr.read().decode(errors="replace")
-            code = proc.wait()
-    if code != 0:
-        raise RuntimeError(f"ffmpeg failed writing {path}: {err.strip()[:300]}")
+    try:
+        writer.send(None)  # start ffmpeg
+        for surf in video_frames(track, size, fps, speed, overlays):
+            writer.send(pygame.image.tobytes(surf, "RGB"))
+            n += 1
+        writer.close()
+    except (OSError, RuntimeError) as exc:  # ffmpeg stopped: its own message says why
+        with contextlib.suppress(Exception):
+            writer.close()
+        reason = " ".join(str(exc).split())[:300]
+        raise RuntimeError(f"ffmpeg failed writing {path}: {reason}") from None
     return n
