@@ -28,6 +28,8 @@ COMMANDS: dict[str, str] = {
     "pilot": "sandbox.cli.pilot",
     "analyze": "sandbox.cli.analyze",
     "robot": "sandbox.cli.robot",
+    "export": "sandbox.cli.export",
+    "import": "sandbox.cli.import_bag",
 }
 # bad input (a scene, study or session file, a setting, a name, a recording) and motion
 # capture that cannot be reached (a tracked person): one line, exit 2

@@ -50,6 +50,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=positive_float,
         help="fake driver: run at this multiple of real time (default: as fast as possible)",
     )
+    p.add_argument("--bag", nargs="?", const="mcap", choices=("mcap", "sqlite3"),
+                   help="also write RUN/bag, a ROS 2 bag (default storage: mcap)")  # fmt: skip
     add_settings_arguments(p)
 
 
@@ -62,6 +64,11 @@ def run(args: argparse.Namespace) -> int:
 
     spec = spec_from_args(args, human=args.person, inject=tuple(args.inject or ()))
     session = build_robot_session(spec)
+    bag = None
+    if args.bag and session.recorder is not None:  # rosbags stays out of the robot's payload
+        from sandbox.bags.live import BagRecorder
+
+        bag = session.runner.recorder = BagRecorder(session.recorder, args.bag)
     dry = " (dry run)" if spec.dry_run else ""
     title = (
         f"robot {spec.robot} on {spec.driver}{dry} · scene {spec.scene}/{spec.start} · "
@@ -86,4 +93,6 @@ def run(args: argparse.Namespace) -> int:
         f"{o.kind} ({o.cause}) at {o.t:.2f} s; {result.ticks} ticks, {result.wall_time_s:.2f} s "
         f"wall\nrecording: {result.recording}"
     )
+    if bag is not None:
+        print(f"bag: {bag.bag_path}")
     return 0
