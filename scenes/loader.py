@@ -29,6 +29,7 @@ from scenes.model import (
     Workspace,
     did_you_mean,
 )
+from scenes.robots import MODELS, StretchModel
 from scenes.toml_table import MISSING, Table, is_number, read_toml
 
 __all__ = [
@@ -54,7 +55,7 @@ TOP_KEYS = (
     "walls",
     "starts",
 )
-ROBOT_KEYS = ("wrist_xy", "lift_height", "arm_extension", "wrist_yaw_limits", "base_size")
+ROBOT_KEYS = ("model", "wrist_xy", "lift_height", "arm_extension", "wrist_yaw_limits", "base_size")
 OBSTACLE_KEYS = {
     "box": ("kind", "centre", "size", "angle"),
     "circle": ("kind", "centre", "radius"),
@@ -148,21 +149,8 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     workspace = Workspace(x[0], x[1], y[0], y[1], ws.flag("walls", False))
     goal = top.table("goal", ("xy", "radius"))
     stick = top.table("stick", ("length", "mass"), {})
-    robot = top.table("robot", ROBOT_KEYS, {})
-    base_size = robot.vector("base_size", "[length, width]", STRETCH_BASE_SIZE, unit="m")
-    if not min(base_size) > 0:
-        raise robot.fail("base_size", "[length, width], two positive lengths (m)", list(base_size))
+    robot = _robot(top.table("robot", ROBOT_KEYS, {}))
     person = top.table("person", ("radius",), {})
-    yaw_limits = robot.vector(
-        "wrist_yaw_limits", "[min, max]", STRETCH_WRIST_YAW_LIMITS, unit="rad"
-    )
-    lo, hi = yaw_limits
-    if not (lo <= 0.0 <= hi and hi - lo <= 4.0 * math.pi):  # > 2 pi: a wrist without stops
-        raise robot.fail(
-            "wrist_yaw_limits",
-            "[min, max] rad with min <= 0 <= max and max - min <= 4 pi (0: along the arm)",
-            list(yaw_limits),
-        )
     obstacles = top.array("obstacles")
     walls = top.array("walls")
     starts = top.table("starts", None)
@@ -177,11 +165,7 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
         goal_radius=goal.number("radius", 0.25, unit="m", low="positive"),
         stick_length=stick.number("length", 0.9144, unit="m", low="positive"),
         stick_mass=stick.number("mass", 0.05, unit="kg", low="positive"),
-        wrist_xy=robot.vector("wrist_xy", "[x, y]", (-0.0214, -0.30), unit="m, base frame"),
-        lift_height=robot.number("lift_height", 0.9, unit="m", low="positive"),
-        arm_extension=robot.number("arm_extension", 0.155, unit="m", low="non-negative"),
-        wrist_yaw_limits=(lo, hi),
-        base_size=base_size,
+        **robot,
         person_radius=person.number("radius", PERSON_RADIUS, unit="m", low="positive"),
         starts=(),
         walls=tuple(_wall(source, w, f"walls[{i}]") for i, w in enumerate(walls)),
@@ -190,6 +174,54 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
     scene = replace(scene, starts=tuple(_start(starts, n) for n in starts.value))
     check_scene(scene)
     return scene
+
+
+def _model(t: Table) -> StretchModel | None:
+    """The Stretch model `robot.model` names (None when the key is absent)."""
+    if "model" not in t.value:
+        return None
+    name = t.text("model")
+    if name in MODELS:
+        return MODELS[name]
+    known = ", ".join(f'"{m.name}" ({m.title})' for m in MODELS.values())
+    by_params = [m.name for m in MODELS.values() if m.params.lower() == name.lower()]
+    hint = did_you_mean(by_params[0] if by_params else name.upper(), MODELS)
+    raise t.fail("model", f"one of the Stretch models {known}", name, hint)
+
+
+def _robot(t: Table) -> dict[str, Any]:
+    """The `[robot]` table as Scene fields: a named model gives the wrist's stops and position
+    (scenes.robots) and the lift's and arm's travel; the keys set in the table win."""
+    model = _model(t)
+    lift = t.number("lift_height", 0.9, unit="m", low="positive")
+    arm = t.number("arm_extension", 0.155, unit="m", low="non-negative")
+    if model is not None:
+        travels = (("lift_height", lift, model.lift_range), ("arm_extension", arm, model.arm_range))
+        for key, value, (lo, hi) in travels:
+            if not lo <= value <= hi:
+                travel = f"{lo:g} to {hi:g} m, the {model.name}'s {key.split('_')[0]} travel"
+                raise t.fail(key, f"a value within {travel} (robot.model)", value)
+    xy = model.wrist_xy(arm) if model is not None else (-0.0214, -0.30)
+    stops = model.wrist_yaw_limits if model is not None else STRETCH_WRIST_YAW_LIMITS
+    yaw_limits = t.vector("wrist_yaw_limits", "[min, max]", stops, unit="rad")
+    lo, hi = yaw_limits
+    if not (lo <= 0.0 <= hi and hi - lo <= 4.0 * math.pi):  # > 2 pi: a wrist without stops
+        raise t.fail(
+            "wrist_yaw_limits",
+            "[min, max] rad with min <= 0 <= max and max - min <= 4 pi (0: along the arm)",
+            list(yaw_limits),
+        )
+    base_size = t.vector("base_size", "[length, width]", STRETCH_BASE_SIZE, unit="m")
+    if not min(base_size) > 0:
+        raise t.fail("base_size", "[length, width], two positive lengths (m)", list(base_size))
+    return {
+        "robot_model": model.name if model is not None else "",
+        "wrist_xy": t.vector("wrist_xy", "[x, y]", xy, unit="m, base frame"),
+        "lift_height": lift,
+        "arm_extension": arm,
+        "wrist_yaw_limits": (lo, hi),
+        "base_size": base_size,
+    }
 
 
 def _wall(source: str, raw: Any, path: str) -> Wall:

@@ -163,6 +163,7 @@ class Scene:
         wrist_yaw_limits: (min, max) of the free wrist's yaw joint, rad (0: along the arm); a
             range wider than a turn is a wrist without stops.
         base_size: the robot base's footprint, along its heading and across it, m.
+        robot_model: the Stretch model the scene names (`[robot] model`, e.g. "RE2"; "" none).
         person_radius: the person's body, a circle about the hand end of the stick, m.
         starts: named start configurations, in their study order.
         source: the file the scene was read from ("" when built in code).
@@ -185,6 +186,7 @@ class Scene:
     wrist_yaw_limits: Vec2 = STRETCH_WRIST_YAW_LIMITS
     base_size: Vec2 = STRETCH_BASE_SIZE
     person_radius: float = PERSON_RADIUS
+    robot_model: str = ""
 
     def start(self, name: str) -> Start:
         """The start configuration called `name`.

@@ -78,6 +78,7 @@ def scene_from_record(meta: dict[str, Any], source: str = "meta.json") -> Scene:
             wrist_yaw_limits=_vec(d.get("wrist_yaw_limits", STRETCH_WRIST_YAW_LIMITS)),
             base_size=_vec(d.get("base_size", world.get("base_size", STRETCH_BASE_SIZE))),
             person_radius=float(d.get("person_radius", world.get("person_radius", PERSON_RADIUS))),
+            robot_model=str(d.get("robot_model", "")),
             starts=tuple(_start(s) for s in d["starts"]),
             walls=tuple(
                 Wall(_vec(w["a"]), _vec(w["b"]), float(w.get("thickness", 0.05)))

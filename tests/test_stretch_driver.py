@@ -42,6 +42,7 @@ FAKES = {
     "DynamixelXChain": FakeEndOfArm,
     "DynamixelHelloXL430": FakeWristYaw,
     "PimuBase": FakePimu,
+    "Device": FakeRobot,
 }
 ROBOT = "icmpc" if "icmpc" in AGENTS else "straight"
 SEP = 0.3153
@@ -90,7 +91,8 @@ def read_source_api(pkg: Path) -> dict:
         out["status_keys"][e["class"]] = sorted(k for k in e["names"] if k in keys)
     for e in DATA["spec"]["attributes"]:
         assigned = [n for n in ast.walk(cls(e["file"], e["class"])) if isinstance(n, ast.Assign)]
-        targets = [t for n in assigned for t in n.targets if isinstance(t, ast.Attribute)]
+        flat = [x for n in assigned for t in n.targets for x in getattr(t, "elts", [t])]
+        targets = [t for t in flat if isinstance(t, ast.Attribute)]
         names = {t.attr for t in targets if isinstance(t.value, ast.Name) and t.value.id == "self"}
         out["attributes"][e["class"]] = sorted(n for n in e["names"] if n in names)
     return out
@@ -124,6 +126,7 @@ def _fake_instances() -> dict[str, object]:
         "DynamixelXChain": r.end_of_arm,
         "DynamixelHelloXL430": r.end_of_arm.get_joint("wrist_yaw"),
         "PimuBase": r.pimu,
+        "Device": r,
     }
 
 

@@ -1,11 +1,12 @@
 """The real robot: the Stretch driver, motion capture, the fake lab and the operator console.
 
 Only this package touches hardware libraries, and only lazily: `stretch_body` inside
-`startup.load_stretch_robot`, `natnet` inside `natnet.NatNetSource.start`. Importing it needs
-numpy and the standard library only.
+`body_import.import_robot_class`, `natnet` inside `natnet.NatNetSource.start`. Importing it
+needs numpy and the standard library only.
 
     driver.py        StretchDriver (the Driver protocol on stretch_body), StretchConfig
-    startup.py       startup and preflight checks (StretchError), carrying pose, mocap wait
+    body_import.py   stretch_body's import: fleet checks, one-line failures (StretchError)
+    startup.py       startup and preflight checks, carrying pose, mocap wait
     mocap.py         PoseSource, TrackedBodies (velocity, yaw flips, ages), TrackedPerson
     natnet.py        NatNetSource: OptiTrack Motive over NatNet
     natnet_server.py a loopback NatNet server for tests and rehearsals

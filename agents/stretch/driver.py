@@ -7,16 +7,19 @@ clock — the one place in the project that waits on real time:
     send base.set_velocity(v, omega) + push_command()  →  wait for the tick time  →
     read odometry, wrist yaw, runstop and motion capture  →  the next Observation
 
-`reset` starts the robot (failing with a clear message when `startup()` returns False, a device
-is not valid or the robot is not homed: stretch_body reports those by return values, not by
-raising; the checks and the waits below live in `agents.stretch.startup`), disables the wrist
-yaw torque so the stick swings freely, refuses a scene whose `robot.wrist_yaw_limits` differ
-from the robot's calibrated yaw stops by more than `wrist_stops_tolerance`, moves the lift and
-the arm once to the scene's carrying height and extension (then they hold), and waits for
-motion capture. The wrist torque is disabled again after every runstop release, for
-`torque_settle` seconds, because stretch_body's runstop sentry re-enables it. `close()` stops
-the base and calls `robot.stop()`; the runner calls it on every ending, including exceptions
-and Ctrl-C (stretch_body's own SIGINT handler is replaced by the previous one so Ctrl-C stays a
+`reset` starts the robot, failing with a one-line message when stretch_body cannot be imported
+or the robot is not configured (`agents.stretch.body_import`), when `startup()` returns False, a
+device is not valid, the robot is not homed or, unless in a dry run, its runstop is engaged
+(stretch_body reports those by return values, not by raising; the checks and the waits below
+live in `agents.stretch.startup`). It then disables the wrist yaw torque so the stick swings
+freely, refuses a scene whose `robot.wrist_yaw_limits` differ from the robot's calibrated yaw
+stops by more than `wrist_stops_tolerance` (naming the Stretch model whose values to set when
+the robot's are a known model's), moves the lift and the arm once to the scene's carrying
+height and extension (then they hold), and waits for motion capture. The wrist torque is
+disabled again after every runstop release, for `torque_settle` seconds, because
+stretch_body's runstop sentry re-enables it. `close()` stops the base and calls
+`robot.stop()`; the runner calls it on every ending, including exceptions and Ctrl-C
+(stretch_body's own SIGINT handler is replaced by the previous one so Ctrl-C stays a
 KeyboardInterrupt). With `dry_run` nothing is actuated: the agent's commands are computed and
 recorded, the base, lift and arm never move (the wrist is still made free).
 
@@ -31,6 +34,7 @@ from __future__ import annotations
 
 import logging
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -38,14 +42,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from agents.geometry import compose, inverse, segment_distance, stick_pose_scalar
+from agents.stretch.body_import import captured_output, load_stretch_robot
 from agents.stretch.clock import Clock, MonotonicClock
 from agents.stretch.mocap import MocapConfig, MocapError, PoseSource
 from agents.stretch.startup import (
     StretchError,
+    check_runstop,
     check_wrist_stops,
-    load_stretch_robot,
     move_arm,
     preflight,
+    robot_model,
     start_robot,
     wait_for_bodies,
     wrist_yaw_stops,
@@ -151,7 +157,9 @@ class StretchDriver:
                 self._start_robot()
             cfg = self.config
             stops = wrist_yaw_stops(self.wrist, cfg.wrist_yaw_sign, cfg.wrist_yaw_offset)
-            stops_event = check_wrist_stops(stops, scene, cfg.wrist_stops_tolerance)
+            stops_event = check_wrist_stops(
+                stops, scene, cfg.wrist_stops_tolerance, robot_model(self.robot)
+            )
             self.wrist.disable_torque()
             if not self.dry_run:
                 move_arm(
@@ -225,9 +233,21 @@ class StretchDriver:
     # -- start ------------------------------------------------------------------------------
     def _start_robot(self) -> None:
         robot = self.robot_factory()
-        started = start_robot(robot)
-        self.robot = robot  # from here on close() releases it, also when a check fails
-        self.wrist = preflight(robot, started)
+        # stretch_body's lines while it starts, and while it stops again when a check fails,
+        # go to the error's detail; after a good start they are passed on to stderr
+        with captured_output() as out:
+            try:
+                started = start_robot(robot)
+                self.robot = robot  # from here on close() releases it
+                self.wrist = preflight(robot, started, out.getvalue())
+                if not self.dry_run:
+                    check_runstop(robot)
+            except BaseException as exc:
+                self.close()
+                if isinstance(exc, StretchError):
+                    exc.detail = out.getvalue()
+                raise
+        sys.stderr.write(out.getvalue())
 
     def _start_events(self, scene: Scene, start: str, obs: Observation) -> list[Event]:
         try:

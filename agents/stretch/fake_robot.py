@@ -183,6 +183,8 @@ class FakeRobot:
             "arm": self.arm.status,
             "end_of_arm": self.end_of_arm.status,
         }
+        # stretch_body's merged parameters (Device.robot_params); only the model's name here
+        self.robot_params: dict[str, Any] = {"robot": {"model_name": "RE2V0"}}
         self.broken: set[str] = set()
         self.startup_ok, self.homed = True, True
         self.started = self.stopped = False

@@ -14,6 +14,7 @@ from agents.registry import make_agent, make_human, section_config
 from agents.runner import EpisodeRunner, LoopConfig
 from agents.safety import SafetyConfig, SafetyLayer
 from agents.spec import TrialSpec, runner_for
+from agents.stretch.body_import import import_robot_class
 from agents.stretch.clock import VirtualClock
 from agents.stretch.driver import StretchDriver
 from agents.stretch.fake import FakeLab, RehearsalDriver
@@ -40,7 +41,8 @@ ROBOT_DRIVERS = ("stretch", "fake")
 def build_robot_session(spec: TrialSpec) -> RobotSession:
     """Build the trial of `spec` on the real robot (`driver = "stretch"`) or the fake robot and
     lab (`"fake"`, whose simulated person is `spec.human`); bad input raises ConfigError (or a
-    registry/scene error)."""
+    registry/scene error), and for the real robot a stretch_body that cannot be imported here
+    raises StretchError."""
     if spec.driver not in ROBOT_DRIVERS:
         expected = ", ".join(ROBOT_DRIVERS)
         raise ConfigError(f"--driver {spec.driver!r}: expected one of {expected} on a robot")
@@ -85,6 +87,7 @@ def build_robot_session(spec: TrialSpec) -> RobotSession:
         if not spec.mocap:
             raise ConfigError("--mocap: expected natnet://SERVER for the real robot")
         source = open_source(spec.mocap, mocap_cfg)
+        import_robot_class()  # not installed or not configured: one line before anything starts
         driver = StretchDriver(source, stretch_cfg, mocap_config=mocap_cfg, dry_run=spec.dry_run)
     configs = {"stretch": stretch_cfg, "mocap": mocap_cfg, "safety": safety_cfg, "loop": loop}
     safety = SafetyLayer(safety_cfg)

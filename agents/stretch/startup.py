@@ -4,42 +4,49 @@ stretch_body reports most start failures by return values, not by raising: `Robo
 returns False, a device's `hw_valid` is False, `is_homed()` is False. These functions turn each
 into a `StretchError` that says what to run or check; `StretchDriver.reset` calls them in order:
 
-    load_stretch_robot()  →  start_robot(robot)  →  preflight(robot, started)  →
-    check_wrist_stops(...)  →  move_arm(robot, clock, lift, arm)  →
-    wait_for_bodies(mocap, config, clock)
+    load_stretch_robot()  →  start_robot(robot)  →  preflight(robot, started, output)  →
+    check_runstop(robot) (not in a dry run)  →  check_wrist_stops(...)  →
+    move_arm(robot, clock, lift, arm)  →  wait_for_bodies(mocap, config, clock)
 
-`load_stretch_robot` is the one place that imports `stretch_body` (the `[robot]` extra), so the
-rest of the project imports without it. `start_robot` puts back the SIGINT handler that
-stretch_body replaces, so Ctrl-C stays a KeyboardInterrupt. Waits use the driver's `Clock`.
+`load_stretch_robot` (in `agents.stretch.body_import`) is the one place that imports
+`stretch_body` (the `[robot]` extra), so the rest of the project imports without it.
+The driver captures what stretch_body prints while it starts (`body_import.captured_output`),
+and `preflight` reads it, so that a refused startup is one line saying why (no hardware,
+another process holds the robot) with stretch_body's lines in the error's `detail`.
+`start_robot` puts back the SIGINT handler that stretch_body replaces, so Ctrl-C stays a
+KeyboardInterrupt. Waits use the driver's `Clock`.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import signal
 import threading
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agents.stretch.body_import import StretchError
 from agents.stretch.clock import Clock
 from agents.stretch.mocap import MocapConfig, MocapError, PoseSource
+from scenes.robots import StretchModel, model_of_params, model_with_stops
 
 if TYPE_CHECKING:
     from scenes.model import Scene
 
+__all__ = [
+    "StretchError",
+    "check_runstop",
+    "check_wrist_stops",
+    "preflight",
+    "robot_model",
+    "start_robot",
+]
 
-class StretchError(RuntimeError):
-    """The robot cannot be used (not installed, startup failed, a device not valid, not homed)."""
-
-
-def load_stretch_robot() -> Any:
-    """A `stretch_body.robot.Robot`, imported here and nowhere else."""
-    try:
-        from stretch_body.robot import Robot
-    except ImportError as exc:
-        raise StretchError(
-            f"stretch_body is not installed ({exc}); on the robot: pip install -e '.[robot]'"
-        ) from None
-    return Robot()
+# stretch_body 0.7.31 (hello_utils.BODY_FILE): the pid of the process that holds the robot
+BODY_PID_FILE = Path("/tmp/stretch_pid_dir/stretch_body_robot_pid.txt")
+ANOTHER_PROCESS = "Another process is already using Stretch"  # Robot.startup()'s print
+_NO_PORT = re.compile(r"could not open port (/dev/[\w.+-]+)")  # its devices' log lines
 
 
 def start_robot(robot: Any) -> bool:
@@ -54,19 +61,44 @@ def start_robot(robot: Any) -> bool:
     return bool(ok)
 
 
-def preflight(robot: Any, started: bool) -> Any:
+def startup_refused(output: str) -> StretchError:
+    """Why `Robot.startup()` returned False, from what stretch_body printed (`output`)."""
+    head = "stretch_body: Robot.startup() returned False"
+    if ANOTHER_PROCESS in output:
+        try:
+            pid = BODY_PID_FILE.read_text(encoding="utf-8").strip()
+        except OSError:
+            pid = ""
+        who = f" (pid {pid}, in {BODY_PID_FILE})" if pid.isdigit() else ""
+        return StretchError(
+            f"{head}: another process is using the robot{who}; end it, or run "
+            "stretch_free_robot_process.py",
+            output,
+        )
+    ports = list(dict.fromkeys(_NO_PORT.findall(output)))
+    if ports:
+        more = f" and {len(ports) - 1} more of its ports" if len(ports) > 1 else ""
+        return StretchError(
+            f"{head}: no robot hardware answered (could not open {ports[0]}{more}); run on the "
+            "Stretch's own computer with the robot switched on, or rehearse with --driver fake",
+            output,
+        )
+    return StretchError(
+        f"{head}; check that the robot is switched on and that no other process holds it "
+        "(stretch_free_robot_process.py)",
+        output,
+    )
+
+
+def preflight(robot: Any, started: bool, output: str = "") -> Any:
     """The wrist yaw joint of a started robot; StretchError if it cannot be used.
 
     Args:
         robot: the stretch_body Robot after `start_robot`.
-        started: what `start_robot` returned.
+        started: what `start_robot` returned. output: what stretch_body printed meanwhile.
     """
     if not started:
-        raise StretchError(
-            "stretch_body: Robot.startup() returned False; check that the robot is powered, "
-            "that no other process holds it (stretch_free_robot_process.py) and the "
-            "messages above"
-        )
+        raise startup_refused(output)
     wrist = robot.end_of_arm.get_joint("wrist_yaw")
     if wrist is None:
         raise StretchError("stretch_body: the end-of-arm tool has no wrist_yaw joint")
@@ -104,15 +136,52 @@ def wrist_yaw_stops(wrist: Any, sign: float, offset: float) -> tuple[float, floa
     return min(a, b), max(a, b)
 
 
+def check_runstop(robot: Any) -> None:
+    """StretchError when the runstop is engaged: the lift and the arm could not move to the
+    carrying pose (a dry run does not move them and does not call this)."""
+    if robot.pimu.status["runstop_event"]:
+        raise StretchError(
+            "the robot's runstop is engaged (pimu runstop_event); release it (press the runstop "
+            "button once) and start again, or rehearse the trial with --dry-run"
+        )
+
+
+def robot_model(robot: Any) -> str | None:
+    """stretch_body's name of the robot's model (`robot.model_name`: "RE2V0", "SE3"), or None."""
+    try:
+        name = robot.robot_params["robot"]["model_name"]
+    except (AttributeError, KeyError, TypeError):
+        return None
+    return name if isinstance(name, str) else None
+
+
+def _model_hint(stops: tuple[float, float], tolerance: float, model_name: str | None) -> str:
+    """`this is an SE3 ...: set robot.model = "SE3" ... or ` when a known model's stops are
+    this robot's; "" otherwise."""
+    model: StretchModel | None = model_of_params(model_name) if model_name else None
+    how = f"this is an {model.name} (stretch_body's robot.model_name {model_name})" if model else ""
+    if model is None:
+        model = model_with_stops(stops, tolerance)
+        how = f"this looks like an {model.name} ({model.title})" if model else ""
+    if model is None or model_with_stops(stops, tolerance, (model,)) is None:
+        return ""
+    return f'{how}: set robot.model = "{model.name}" (without robot.wrist_yaw_limits) or '
+
+
 def check_wrist_stops(
-    stops: tuple[float, float] | None, scene: Scene, tolerance: float
+    stops: tuple[float, float] | None,
+    scene: Scene,
+    tolerance: float,
+    model_name: str | None = None,
 ) -> tuple[str, str]:
     """Compare the robot's wrist yaw stops with the scene's `robot.wrist_yaw_limits`.
 
     The simulated people, the scene checks and the recorded scene assume the scene's stops,
     so a robot whose stops differ by more than `tolerance` rad is refused with the values to
-    set. Returns the event (kind, cause) that records the comparison: `wrist_stops` with both
-    ranges, or `wrist_stops_unknown` when stretch_body does not report them.
+    set: the robot's own, and the model to name when they are a known model's
+    (`scenes.robots.MODELS`; `model_name` is stretch_body's name of the robot's model). Returns
+    the event (kind, cause) that records the comparison: `wrist_stops` with both ranges, or
+    `wrist_stops_unknown` when stretch_body does not report them.
     """
     if stops is None:
         note = "stretch_body reports no wrist yaw hard limits; robot.wrist_yaw_limits not checked"
@@ -127,8 +196,9 @@ def check_wrist_stops(
         f"{scene.source or scene.name}: robot.wrist_yaw_limits: expected this robot's wrist "
         f"yaw stops, [{lo:.6f}, {hi:.6f}] rad ({deg}, from stretch_body's calibrated limits "
         f"through stretch.wrist_yaw_sign and stretch.wrist_yaw_offset), got "
-        f"[{want_lo:.6f}, {want_hi:.6f}] rad; set robot.wrist_yaw_limits = [{lo:.6f}, "
-        f"{hi:.6f}] in the scene (or stretch.wrist_stops_tolerance to accept the difference)"
+        f"[{want_lo:.6f}, {want_hi:.6f}] rad; {_model_hint(stops, tolerance, model_name)}set "
+        f"robot.wrist_yaw_limits = [{lo:.6f}, {hi:.6f}] in the scene (or "
+        "stretch.wrist_stops_tolerance to accept the difference)"
     )
 
 

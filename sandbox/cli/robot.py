@@ -50,9 +50,33 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=positive_float,
         help="fake driver: run at this multiple of real time (default: as fast as possible)",
     )
-    p.add_argument("--bag", nargs="?", const="mcap", choices=("mcap", "sqlite3"),
-                   help="also write RUN/bag, a ROS 2 bag (default storage: mcap)")  # fmt: skip
+    p.add_argument(
+        "--bag",
+        nargs="?",
+        const="mcap",
+        choices=("mcap", "sqlite3"),
+        help="also write RUN/bag, a ROS 2 bag (default storage: mcap)",
+    )
+    p.add_argument(
+        "--verbose",
+        action="store_true",
+        help="when the robot cannot start, also print what stretch_body printed",
+    )
     add_settings_arguments(p)
+
+
+def _robot_error(exc: Exception, recorder: object, verbose: bool) -> int:
+    """Print the one line of a robot or motion-capture error (stretch_body's own output below
+    it with --verbose) and the recording, if the trial had started; exit code 2."""
+    detail = getattr(exc, "detail", "")
+    hint = " (--verbose shows stretch_body's output)" if detail and not verbose else ""
+    print(f"error: {exc}{hint}", file=sys.stderr)
+    if detail and verbose:
+        print(detail.rstrip("\n"), file=sys.stderr)
+    rec = getattr(recorder, "path", None)
+    if rec:
+        print(f"recording: {rec}", file=sys.stderr)
+    return 2
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,7 +87,10 @@ def run(args: argparse.Namespace) -> int:
     from agents.stretch.session import build_robot_session
 
     spec = spec_from_args(args, human=args.person, inject=tuple(args.inject or ()))
-    session = build_robot_session(spec)
+    try:
+        session = build_robot_session(spec)
+    except StretchError as exc:
+        return _robot_error(exc, None, args.verbose)
     bag = None
     if args.bag and session.recorder is not None:  # rosbags stays out of the robot's payload
         from sandbox.bags.live import BagRecorder
@@ -79,11 +106,7 @@ def run(args: argparse.Namespace) -> int:
         with console:
             result = session.runner.run(on_tick=console.on_tick)
     except (StretchError, MocapError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        rec = getattr(session.recorder, "path", None)
-        if rec:
-            print(f"recording: {rec}", file=sys.stderr)
-        return 2
+        return _robot_error(exc, session.recorder, args.verbose)
     except KeyboardInterrupt:
         rec = getattr(session.recorder, "path", None)
         print(f"aborted (Ctrl-C); the robot was stopped\nrecording: {rec}")
