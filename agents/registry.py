@@ -28,7 +28,7 @@ AGENTS: dict[str, str] = {
 }
 HUMANS: dict[str, str] = {
     "committed": "agents.humans.committed:make_committed",
-    "tracked": "agents.stretch.mocap:make_tracked",
+    "tracked": "agents.stretch.sources:make_tracked",
     "responsive": "agents.humans.responsive:make_responsive",
     "switcher": "agents.humans.switcher:make_switcher",
     "hesitant": "agents.humans.hesitant:make_hesitant",

@@ -20,9 +20,8 @@ from __future__ import annotations
 import math
 import threading
 from collections import deque
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -220,16 +219,6 @@ def planar_pose(
     return ox + c * px - s * py, oy + s * px + c * py, wrap_scalar(yaw + oth)
 
 
-def open_source(url: str, config: MocapConfig, clock: Clock | None = None) -> PoseSource:
-    """The pose source named by `url` (`natnet://SERVER[:PORT][?options]`)."""
-    scheme = url.partition("://")[0]
-    if scheme == "natnet":
-        from agents.stretch.natnet import NatNetSource
-
-        return NatNetSource(url, config, clock or MonotonicClock())
-    raise MocapUrlError(f"{url!r}: expected natnet://SERVER[:PORT][?local=IP&mode=unicast]")
-
-
 class TrackedPerson:
     """A `HumanInput` that walks the simulated person at a tracked person's velocity."""
 
@@ -251,13 +240,3 @@ class TrackedPerson:
         if p is None or self.source.clock.now() - p.t_recv > self.max_age:
             return HumanCommand()
         return HumanCommand(p.vx, p.vy)
-
-
-def make_tracked(variant: str | None, overrides: Mapping[str, Mapping[str, Any]]) -> TrackedPerson:
-    """Registry factory: `--human tracked:natnet://SERVER`."""
-    from agents.config import apply_overrides
-
-    if not variant:
-        raise MocapUrlError("--human tracked: expected tracked:natnet://SERVER[:PORT]")
-    config = apply_overrides(MocapConfig(), overrides.get("mocap"), "mocap")
-    return TrackedPerson(open_source(variant, config), config.human_body)

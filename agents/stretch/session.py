@@ -19,7 +19,7 @@ from agents.stretch.clock import VirtualClock
 from agents.stretch.driver import StretchDriver
 from agents.stretch.fake import FakeLab, RehearsalDriver
 from agents.stretch.faults import LASTING, FaultSchedule, FaultyAgent
-from agents.stretch.mocap import open_source
+from agents.stretch.sources import open_source
 from scenes.loader import load_scene
 
 

@@ -15,7 +15,10 @@ from agents.config import ConfigError
 from agents.recording import RecordingError
 from agents.registry import UnknownNameError
 from agents.stretch.mocap import MocapError
+from sandbox.cli.common import OneLineParser, UsageError
 from scenes.toml_table import TableError
+
+__all__ = ["COMMANDS", "USER_ERRORS", "UsageError", "build_parser", "main"]
 
 COMMANDS: dict[str, str] = {
     "rollout": "sandbox.cli.rollout",
@@ -36,14 +39,8 @@ COMMANDS: dict[str, str] = {
 USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError)
 
 
-class UsageError(ValueError):
-    """A command-line value that cannot be used; printed as one line, exit code 2."""
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with one subparser per command."""
-    from sandbox.cli.common import OneLineParser
-
     parser = OneLineParser(
         prog="main.py",
         description="A 2D physics sandbox for human-robot collaborative transport: a person and "

@@ -17,7 +17,7 @@ def run(args: argparse.Namespace) -> int:
     """Analyse and print where the report went, with the headline numbers."""
     from pathlib import Path
 
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
     from sandbox.pilot.analyze import analyze
 
     try:  # the study folder is read and checked before anything is written

@@ -17,6 +17,10 @@ if TYPE_CHECKING:
     from agents.spec import TrialSpec
 
 
+class UsageError(ValueError):
+    """A command-line value that cannot be used; printed as one line, exit code 2."""
+
+
 class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr (exit code 2), with a pointer
     to `--help` instead of the usage block."""
@@ -125,8 +129,6 @@ def recordings_folder(out: str, what: str = "recordings") -> str:
     Args:
         what: what the folder is for, in the message ("recordings", "the report").
     """
-    from sandbox.cli import UsageError
-
     try:
         Path(out).mkdir(parents=True, exist_ok=True)
     except (FileExistsError, NotADirectoryError):

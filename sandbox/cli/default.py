@@ -35,7 +35,6 @@ def headless_demo(out: str = "recordings") -> int:
     from agents.registry import AGENTS
     from agents.spec import TrialSpec
     from sandbox.analysis.metrics import trial_metrics
-    from sandbox.cli import COMMANDS
     from sandbox.cli.common import recordings_folder, run_interruptible
     from sandbox.trial import build_trial
 
@@ -66,6 +65,5 @@ def headless_demo(out: str = "recordings") -> int:
     print(f"{len(paths)} recordings (meta.json + ticks.jsonl each) under {out}/, e.g.")
     print(f"  {paths[0]}")
     print("More: python main.py --help; python main.py rollout --help; python main.py scenes")
-    if "replay" in COMMANDS:
-        print("      python main.py replay RUN_DIR [--video out.gif] to watch one")
+    print("      python main.py replay RUN_DIR [--video out.gif] to watch one")
     return 0

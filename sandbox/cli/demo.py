@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the tour."""
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
 
     prepare_video(args)
     from sandbox.app import App, AppOptions

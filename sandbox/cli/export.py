@@ -33,7 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Export and print where each bag went."""
     from sandbox.bags.export import export_runs
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
 
     try:
         bags = export_runs(args.run, args.out, args.storage, every=args.all)

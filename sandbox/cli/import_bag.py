@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Import and print the run directories written."""
     from sandbox.bags.importer import import_bag
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
 
     try:
         runs = import_bag(args.bag, args.out, args.scene)

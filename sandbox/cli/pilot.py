@@ -30,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _size(text: str) -> tuple[int, int]:
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
 
     try:
         w, h = (int(v) for v in text.lower().split("x"))
@@ -45,8 +45,7 @@ def _size(text: str) -> tuple[int, int]:
 
 def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """Create or resume the session the arguments name; raises UsageError or StudyError."""
-    from sandbox.cli import UsageError
-    from sandbox.cli.common import recordings_folder
+    from sandbox.cli.common import UsageError, recordings_folder
     from sandbox.pilot.protocol import check_settings, load_study, study_path
     from sandbox.pilot.session import Session, SessionError, check_name
 
@@ -72,7 +71,7 @@ def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def run(args: argparse.Namespace) -> int:
     """Run the session until it completes or the experimenter quits (0), or Ctrl-C (130)."""
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
     from sandbox.cli.default import has_display
     from sandbox.pilot.run import run_auto
 

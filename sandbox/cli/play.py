@@ -53,7 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def parse_size(text: str) -> tuple[int, int]:
     """'1280x800' → (1280, 800); UsageError otherwise."""
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
 
     try:
         w, h = (int(v) for v in text.lower().split("x"))
@@ -66,7 +66,7 @@ def parse_size(text: str) -> tuple[int, int]:
 
 def prepare_video(args: argparse.Namespace) -> None:
     """Quiet pygame; with --frames and no display, draw into memory (SDL's dummy driver)."""
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
     from sandbox.cli.default import has_display
 
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
@@ -82,8 +82,7 @@ def prepare_video(args: argparse.Namespace) -> None:
 def run(args: argparse.Namespace) -> int:
     """Open the window and run until Esc (or --frames)."""
     from agents.registry import AGENTS
-    from sandbox.cli import UsageError
-    from sandbox.cli.common import overrides_from
+    from sandbox.cli.common import UsageError, overrides_from
     from scenes.loader import load_scene
 
     prepare_video(args)

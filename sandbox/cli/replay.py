@@ -33,7 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _overlays(text: str):  # type: ignore[no-untyped-def]
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
     from sandbox.ui.render import Overlays
 
     names = {s.strip() for s in text.split(",") if s.strip()}
@@ -49,7 +49,7 @@ def _overlays(text: str):  # type: ignore[no-untyped-def]
 def run(args: argparse.Namespace) -> int:
     """Replay in a window, or write the video."""
     from agents.recording import load_recording
-    from sandbox.cli import UsageError
+    from sandbox.cli.common import UsageError
     from sandbox.cli.default import has_display
 
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")

@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
 
     spec = spec_from_args(args, out=recordings_folder(args.out))
     if args.trials != 1:
-        from sandbox.cli import UsageError
+        from sandbox.cli.common import UsageError
         from sandbox.simstudy.batch import default_jobs, run_rollout_batch
 
         if args.trials < 1:

@@ -55,8 +55,7 @@ def run(args: argparse.Namespace) -> int:
     """Plan, run and report the study."""
     from agents.spec import TrialSpec
     from sandbox.analysis import StudyError
-    from sandbox.cli import UsageError
-    from sandbox.cli.common import overrides_from
+    from sandbox.cli.common import UsageError, overrides_from
     from sandbox.simstudy.batch import default_jobs
     from sandbox.simstudy.study import StudyConfig, run_study
     from sandbox.simstudy.writeup import write_study

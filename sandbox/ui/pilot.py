@@ -26,28 +26,14 @@ from sandbox.input import HubHuman, InputHub
 from sandbox.pilot.protocol import Step
 from sandbox.pilot.run import finish_trial, start_trial, stop_trial
 from sandbox.pilot.session import Session
+from sandbox.ui import pilot_screens as screens
 from sandbox.ui.frames import FramePacer
+from sandbox.ui.pilot_screens import REASONS
 from sandbox.ui.questionnaire import QuestionnaireScreen
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import Fonts
 
 FPS = 60
-REASONS = (
-    "participant let go of or dropped the stick",
-    "participant misunderstood the instructions",
-    "participant started before the signal",
-    "tracking, input or software problem",
-    "experimenter stopped the robot for safety",
-    "other",
-)
-KEYS_HELP = (
-    ("P", "pause / resume the trial"),
-    ("R", "repeat the running trial, or (start screen) the one just finished"),
-    ("X", "abort the running trial (counts as failed)"),
-    ("Esc", "quit (Y confirms); resume later with --resume"),
-    ("I J K L / pad 2", "drive the robot in practice rounds"),
-    ("F1", "show / hide this"),
-)
 _GO_KEYS = (pygame.K_SPACE, pygame.K_RETURN, pygame.K_KP_ENTER)
 
 
@@ -278,8 +264,6 @@ class PilotApp:
 
     def draw(self) -> None:
         """Draw the current screen."""
-        from sandbox.ui import pilot_screens as screens
-
         screens.draw(self)
 
 

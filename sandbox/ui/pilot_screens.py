@@ -2,12 +2,33 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import pygame
 
 from sandbox.ui import draw as prim
 from sandbox.ui.hud import draw_help, wrap
-from sandbox.ui.pilot import KEYS_HELP, REASONS, PilotApp
 from sandbox.ui.theme import THEME
+
+if TYPE_CHECKING:
+    from sandbox.ui.pilot import PilotApp
+
+REASONS = (
+    "participant let go of or dropped the stick",
+    "participant misunderstood the instructions",
+    "participant started before the signal",
+    "tracking, input or software problem",
+    "experimenter stopped the robot for safety",
+    "other",
+)
+KEYS_HELP = (
+    ("P", "pause / resume the trial"),
+    ("R", "repeat the running trial, or (start screen) the one just finished"),
+    ("X", "abort the running trial (counts as failed)"),
+    ("Esc", "quit (Y confirms); resume later with --resume"),
+    ("I J K L / pad 2", "drive the robot in practice rounds"),
+    ("F1", "show / hide this"),
+)
 
 PRESS_START = "Press Space or the A button to start"
 PRESS_CONTINUE = "Press Space or the A button to continue"
