@@ -162,7 +162,7 @@ class RunRecorder:
         assert self.path is not None
         tmp = self.path / "meta.json.tmp"
         tmp.write_text(
-            json.dumps(self._meta, indent=1, default=_json_default) + "\n", encoding="utf-8"
+            json.dumps(self._meta, indent=1, default=json_default) + "\n", encoding="utf-8"
         )
         os.replace(tmp, self.path / "meta.json")
 
@@ -288,7 +288,8 @@ class RunRecorder:
             self._write_meta()
 
 
-def _json_default(o: Any) -> Any:
+def json_default(o: Any) -> Any:
+    """JSON for the values a meta or an info dict holds (numpy, tuples, sets, paths)."""
     if isinstance(o, np.ndarray | np.generic):
         return o.tolist()
     if isinstance(o, tuple | set):

@@ -10,17 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from scenes.model import (
-    PERSON_RADIUS,
-    STRETCH_BASE_SIZE,
-    STRETCH_WRIST_YAW_LIMITS,
-    Obstacle,
-    Scene,
-    SceneError,
-    Start,
-    Wall,
-    Workspace,
-)
+from scenes import model
+from scenes.model import Obstacle, Scene, SceneError, Start, Wall
 
 __all__ = ["scene_from_record"]
 
@@ -66,7 +57,7 @@ def scene_from_record(meta: dict[str, Any], source: str = "meta.json") -> Scene:
         return Scene(
             name=d["name"],
             description=d.get("description", ""),
-            workspace=Workspace(**d["workspace"]),
+            workspace=model.Workspace(**d["workspace"]),
             obstacles=tuple(_obstacle(o) for o in d["obstacles"]),
             goal=_vec(d["goal"]),
             goal_radius=float(d["goal_radius"]),
@@ -75,9 +66,11 @@ def scene_from_record(meta: dict[str, Any], source: str = "meta.json") -> Scene:
             wrist_xy=_vec(d["wrist_xy"]),
             lift_height=float(d["lift_height"]),
             arm_extension=float(d["arm_extension"]),
-            wrist_yaw_limits=_vec(d.get("wrist_yaw_limits", STRETCH_WRIST_YAW_LIMITS)),
-            base_size=_vec(d.get("base_size", world.get("base_size", STRETCH_BASE_SIZE))),
-            person_radius=float(d.get("person_radius", world.get("person_radius", PERSON_RADIUS))),
+            wrist_yaw_limits=_vec(d.get("wrist_yaw_limits", model.STRETCH_WRIST_YAW_LIMITS)),
+            base_size=_vec(d.get("base_size", world.get("base_size", model.STRETCH_BASE_SIZE))),
+            person_radius=float(
+                d.get("person_radius", world.get("person_radius", model.PERSON_RADIUS))
+            ),
             robot_model=str(d.get("robot_model", "")),
             starts=tuple(_start(s) for s in d["starts"]),
             walls=tuple(

@@ -20,6 +20,7 @@ from typing import Any, Literal
 import numpy as np
 
 from agents.geometry import stick_pose_scalar, wrap_scalar
+from agents.recording import json_default
 from agents.runner import FAULT_KINDS
 from agents.types import OUTCOMES
 from sandbox.bags import BagError, layout, markers, require_rosbags
@@ -29,17 +30,6 @@ BAG_VERSION: Literal[8] = 8  # rosbag2 metadata version; 9 changed the QoS layou
 
 def _f(x: Any) -> float:
     return math.nan if x is None else float(x)
-
-
-def json_default(o: Any) -> Any:
-    """JSON for the values a meta or an info dict holds (numpy, tuples, sets, paths)."""
-    if isinstance(o, np.ndarray | np.generic):
-        return o.tolist()
-    if isinstance(o, tuple | set):
-        return list(o)
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
 
 
 def pmf_text(posterior: list[float], labels: tuple[str, ...]) -> str:
