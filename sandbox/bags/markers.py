@@ -8,6 +8,7 @@ with /tf; all live forever (lifetime 0) and are republished every second under t
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -89,49 +90,16 @@ def scene_markers(ts: Any, scene: Scene, meta: dict[str, Any], ns: int) -> Any:
     ]
     for k, o in enumerate(scene.obstacles):
         cx, cy = o.centre
+        obstacle = functools.partial(_marker, ts, ns, layout.MAP, "obstacles", k, color=RED)
         if o.kind == "circle":
-            out.append(
-                _marker(
-                    ts,
-                    ns,
-                    layout.MAP,
-                    "obstacles",
-                    k,
-                    M.CYLINDER,
-                    color=RED,
-                    pose=(cx, cy, 0.0, HEIGHT / 2),
-                    scale=(2 * o.radius, 2 * o.radius, HEIGHT),
-                )
-            )
+            d = 2 * o.radius
+            out.append(obstacle(M.CYLINDER, pose=(cx, cy, 0.0, HEIGHT / 2), scale=(d, d, HEIGHT)))
         elif o.kind == "box":
-            out.append(
-                _marker(
-                    ts,
-                    ns,
-                    layout.MAP,
-                    "obstacles",
-                    k,
-                    M.CUBE,
-                    color=RED,
-                    pose=(cx, cy, o.angle, HEIGHT / 2),
-                    scale=(o.size[0], o.size[1], HEIGHT),
-                )
-            )
+            pose, size = (cx, cy, o.angle, HEIGHT / 2), (o.size[0], o.size[1], HEIGHT)
+            out.append(obstacle(M.CUBE, pose=pose, scale=size))
         else:
             outline = [*o.outline(), o.outline()[0]]
-            out.append(
-                _marker(
-                    ts,
-                    ns,
-                    layout.MAP,
-                    "obstacles",
-                    k,
-                    M.LINE_STRIP,
-                    color=RED,
-                    points=outline,
-                    scale=(0.03, 0.0, 0.0),
-                )
-            )
+            out.append(obstacle(M.LINE_STRIP, points=outline, scale=(0.03, 0.0, 0.0)))
     for k, w in enumerate(scene.walls):
         (ax, ay), (bx, by) = w.a, w.b
         length, yaw = math.hypot(bx - ax, by - ay), math.atan2(by - ay, bx - ax)
