@@ -13,9 +13,9 @@ from scipy import stats as sps
 from sandbox.cli import main
 from sandbox.pilot import questionnaires as qn
 from sandbox.pilot.analyze import subjective
-from sandbox.pilot.protocol import parse_study
 from sandbox.pilot.run import run_auto, run_to_end, start_trial, stop_trial
 from sandbox.pilot.session import Session
+from sandbox.pilot.study_file import parse_study
 
 LABELS = {"a": "A", "b": "B", "c": "C"}
 

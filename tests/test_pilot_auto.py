@@ -15,9 +15,9 @@ import pytest
 
 from agents.registry import HUMANS, make_human
 from sandbox.cli import main
-from sandbox.pilot.protocol import load_study
 from sandbox.pilot.run import run_auto
 from sandbox.pilot.session import Session
+from sandbox.pilot.study_file import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = """

@@ -9,8 +9,8 @@ import numpy as np
 import pygame
 import pytest
 
-from sandbox.pilot.protocol import parse_study
 from sandbox.pilot.session import Session
+from sandbox.pilot.study_file import parse_study
 
 STUDY = """
 max_time = 1.5

@@ -8,13 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.pilot.protocol import (
-    StudyError,
-    check_settings,
-    load_study,
-    parse_study,
-    participant_number,
-)
+from sandbox.analysis import StudyError
+from sandbox.pilot.protocol import participant_number
+from sandbox.pilot.study_file import check_settings, load_study, parse_study
 
 THREE = """
 scene = "lab"

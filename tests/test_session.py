@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.pilot.protocol import parse_study
 from sandbox.pilot.session import Session, SessionError, check_name
+from sandbox.pilot.study_file import parse_study
 
 STUDY = """
 max_time = 2.0

@@ -46,8 +46,8 @@ def _size(text: str) -> tuple[int, int]:
 def open_session(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """Create or resume the session the arguments name; raises UsageError or StudyError."""
     from sandbox.cli.common import UsageError, recordings_folder
-    from sandbox.pilot.protocol import check_settings, load_study, study_path
     from sandbox.pilot.session import Session, SessionError, check_name
+    from sandbox.pilot.study_file import check_settings, load_study, study_path
 
     try:
         check_name(args.participant, "participant")

@@ -24,9 +24,10 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from sandbox.pilot.protocol import Step, Study, parse_study, participant_number
+from sandbox.pilot.protocol import Step, Study, participant_number
 from sandbox.pilot.questionnaires import check_answer, item_order
 from sandbox.pilot.session_schema import SessionError, read_session_file
+from sandbox.pilot.study_file import parse_study
 
 FORMAT = 1
 NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
