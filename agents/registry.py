@@ -25,6 +25,7 @@ AGENTS: dict[str, str] = {
     "teleop": "agents.baselines.teleop:make_teleop",
     "icmpc": "agents.icmpc.controller:make_icmpc",
     "vanilla": "agents.baselines.vanilla:make_vanilla",
+    "vrnn": "agents.vrnn.agent:make_vrnn",
 }
 HUMANS: dict[str, str] = {
     "committed": "agents.humans.committed:make_committed",
@@ -53,6 +54,7 @@ SECTIONS: dict[str, str] = {
     "vanilla": "agents.icmpc.config:IcmpcConfig",
     "straight": "agents.baselines.simple:StraightConfig",
     "teleop": "agents.baselines.teleop:TeleopConfig",
+    "vrnn": "agents.vrnn.settings:VrnnConfig",
     # simulated people
     "committed": "agents.humans.walking:CommittedConfig",
     "responsive": "agents.humans.responsive:ResponsiveConfig",
@@ -143,13 +145,17 @@ def check_sections(overrides: Overrides, source: str = "--set") -> None:
 
 
 def check_values(overrides: Overrides) -> None:
-    """Build the config of every section the settings name, whether this run uses it or not,
-    so that a bad value is an error now instead of going unnoticed (`--set icmpc.samples=abc`
-    with `--robot stop`). Each section is checked on its own; what sections say to each other
-    (a population refusing a trait it draws) is checked where they are used.
+    """Build the config of every section the settings name, whether this run uses it or not, so
+    that a bad value is an error now instead of going unnoticed (`--set icmpc.samples=abc`
+    with `--robot stop`); a config class may add a `validate()` for checks that read files.
+    Each section is checked on its own; what sections say to each other (a population
+    refusing a trait it draws) is checked where they are used.
 
     Raises:
         ConfigError: naming the section, the key and what was expected.
     """
     for section in overrides:
-        section_config(section, overrides)
+        cfg = section_config(section, overrides)
+        validate = getattr(cfg, "validate", None)  # checks that read files (a checkpoint)
+        if callable(validate):
+            validate()

@@ -4,6 +4,7 @@
     python bench/plan.py --samples 100 --calls 500
     python bench/plan.py --samples --lab-seeds 5   # only the lab trials, seeds 0..4
     python bench/plan.py --samples --lab-scene my_lab.toml   # the same trials in another scene
+    python bench/plan.py --samples --lab-seeds 0 --vrnn-checkpoint PATH   # only the VRNN
 
 For each K it times `agent.act(obs)` (the whole tick: velocity estimate, stick pose, belief,
 MPPI, the chosen plan's cost terms and the info for the HUD) for `icmpc` (reference profile),
@@ -13,7 +14,14 @@ the floor tool's numpy MPPI step (`../shared/tools/numpy_mppi_floor.py`, its `ic
 each median to the floor's icmpc median. Figures on a loaded machine are noisy; interleaving
 keeps the ratios fair.
 
-Then it runs the lab trials of IC-MPC (reference profile) with a committed person, from each
+Then, when the authors' VRNN checkpoint is found (`--vrnn-checkpoint`, else
+$COTRANSPORT_VRNN_CHECKPOINT, else ../shared/data/vrnn/model.ckpt beside the repository), it
+times the VRNN robot in float64 and float32, interleaved: one prediction (`VrnnAgent.predict`:
+the 31-state history -> features -> 16 x 120 sampled steps -> 16 candidate paths, their
+rewards, the chosen path) and one whole plan (`act`: stick pose, history, prediction, MPPI
+with K = 100, T = 15, the info), with the team walking 0.2 m/s toward the goal.
+
+Last, it runs the lab trials of IC-MPC (reference profile) with a committed person, from each
 of the three starts and for each side, for `--lab-seeds` seeds (0 skips them), and prints each
 trial's outcome, the side the stick passed (winding number of its centre, |w| >= 1/4), the
 most entropy after it passed and how near the stick came to the goal centre (the goal's radius
@@ -26,6 +34,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import math
+import os
 import statistics
 import sys
 import time
@@ -49,6 +58,7 @@ STATE0 = (1.0, 1.5, -math.pi / 2)  # the floor tool's robot pose
 HUMAN_VEL = (-0.05, -0.40)  # and person's velocity, m/s
 LAB_TRIALS = [(s, side) for s in ("side", "behind", "front") for side in ("left", "right")]
 DECIDED_BITS = 0.1  # entropy after the stick has passed the obstacle, bits
+VRNN_CHECKPOINT = Path(__file__).resolve().parents[2] / "shared" / "data" / "vrnn" / "model.ckpt"
 
 
 def load_floor(path: Path) -> ModuleType | None:
@@ -94,6 +104,51 @@ class FloorCase:
     def __call__(self) -> Any:
         self.U = self.floor.mppi_step(self.U, self.rng, self.K, self.ent, self.h_idx)
         return self.U
+
+
+class VrnnCase:
+    """The VRNN robot in the lab, the team walking 0.2 m/s in -y (a moving history)."""
+
+    def __init__(self, checkpoint: Path, dtype: str) -> None:
+        self.scene = load_scene("lab")
+        ov = {"vrnn": {"checkpoint": str(checkpoint), "dtype": dtype}}
+        self.agent: Any = make_agent("vrnn", ov)
+        self.agent.reset(self.scene, "side", np.random.default_rng(0))
+        self.i = 0
+        for _ in range(31):
+            self.plan()
+
+    def obs(self) -> Observation:
+        t = (self.i % 60) / 15.0  # 4 s of walking, then from the start again
+        self.i += 1
+        x, y, th = STATE0
+        robot = (x, y - 0.2 * t, th)
+        return Observation(t, robot, (0.2, 0.0), 0.0, (x - 0.9, y - 0.2 * t, th), (0.0, -0.2))
+
+    def predict(self) -> Any:
+        return self.agent.predict()
+
+    def plan(self) -> Any:
+        return self.agent.act(self.obs())
+
+
+def vrnn(checkpoint: Path, calls: int, warmup: int) -> None:
+    """Median and p90 ms of one VRNN prediction and one whole VRNN plan, float64 and float32."""
+    if not checkpoint.is_file():
+        print(f"VRNN: no checkpoint at {checkpoint} (see --vrnn-checkpoint): not timed")
+        return
+    cases: dict[str, Any] = {}
+    for dtype in ("float64", "float32"):
+        case = VrnnCase(checkpoint, dtype)
+        cases[f"{dtype} predict"] = case.predict
+        cases[f"{dtype} plan"] = case.plan
+    ms = measure(cases, calls, min(warmup, calls))
+    print(
+        f"VRNN (lab, K=100, T=15, 16 x 120 sampled steps), {calls} interleaved calls, "
+        "median / p90 ms"
+    )
+    for name, xs in ms.items():
+        print(f"  {name:16s} {statistics.median(xs):9.3f} {p90(xs):9.3f}")
 
 
 def measure(cases: dict[str, Any], calls: int, warmup: int) -> dict[str, list[float]]:
@@ -175,6 +230,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--floor", type=Path, default=FLOOR, help="path of numpy_mppi_floor.py")
     ap.add_argument("--lab-seeds", type=int, default=3, help="seeds of the lab trials (0: none)")
     ap.add_argument("--lab-scene", default="lab", help="scene of the lab trials (name or .toml)")
+    ap.add_argument("--vrnn-calls", type=int, default=60, help="VRNN calls per case (0: none)")
+    ap.add_argument("--vrnn-checkpoint", type=Path, help="the authors' VRNN model.ckpt")
     a = ap.parse_args(argv)
     floor = load_floor(a.floor)
     print(f"numpy {np.__version__}, T=15, {a.calls} interleaved calls per case, median / p90 ms")
@@ -193,6 +250,9 @@ def main(argv: list[str] | None = None) -> int:
             med = statistics.median(xs)
             ratio = f"  {med / ref:5.2f} x floor-icmpc" if ref else ""
             print(f"  {name:14s} {med:9.3f} {p90(xs):9.3f}{ratio}")
+    if a.vrnn_calls > 0:
+        env = os.environ.get("COTRANSPORT_VRNN_CHECKPOINT")
+        vrnn(a.vrnn_checkpoint or Path(env or VRNN_CHECKPOINT), a.vrnn_calls, a.warmup)
     if a.lab_seeds > 0:
         lab(a.lab_seeds, a.lab_scene)
     return 0

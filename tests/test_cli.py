@@ -270,7 +270,7 @@ def test_a_bad_value_is_refused_even_in_a_section_this_run_does_not_use(
             "--out FILE: expected a folder for recordings, not a file",
         ),
         (
-            ["pilot", "--study", "paper", "--participant", "P1", "--auto", "--out", "FILE"],
+            ["pilot", "--study", "paper2", "--participant", "P1", "--auto", "--out", "FILE"],
             "--out FILE: expected a folder for recordings, not a file",
         ),
         (["rollout", "--jobs", "-1"], "argument --jobs: expected a number of worker processes"),

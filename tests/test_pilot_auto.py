@@ -189,7 +189,7 @@ def test_bad_names_and_files_exit_2_with_one_line(
     assert "participant: '../x': expected 1-64 letters" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "rec").exists()
     bad = tmp_path / "bad.toml"
-    bad.write_text("[conditions.a]\nrobot = 'vrnn'\n")
+    bad.write_text("[conditions.a]\nrobot = 'rrt'\n")
     assert main(["pilot", "--study", str(bad), "--participant", "P1", "--auto", "--out", out]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{bad}: conditions.a.robot: expected a robot name" in err

@@ -23,16 +23,20 @@ robot = "stop"
 """
 
 
-def test_paper_study_is_the_papers_design_with_the_conditions_that_exist() -> None:
+def test_paper_study_is_the_papers_design() -> None:
     study = load_study("paper")
-    assert [c.id for c in study.conditions] == ["icmpc", "vanilla"]
-    assert [c.label for c in study.conditions] == ["IC-MPC", "Vanilla-MPC"]
+    assert [c.id for c in study.conditions] == ["icmpc", "vanilla", "vrnn"]
+    assert [c.label for c in study.conditions] == ["IC-MPC", "Vanilla-MPC", "VRNN"]
+    orders = {study.order_for(k)[0] for k in range(1, 7)}  # P01..P06: every order once
+    assert len(orders) == 6
     assert study.scene == "lab" and study.starts == ("side", "behind", "front")
     assert study.practice.rounds == 3 and study.practice.robot == "teleop"
     assert study.questionnaires == ("rosas", "fluency")
     assert study.scheme == "permutations"
-    assert "VRNN" in study.text  # the missing third condition is explained in the file
-    plan = study.plan(7)
+    assert "checkpoint" in study.text  # what the VRNN condition needs is explained in the file
+    two = load_study("paper2")
+    assert [c.id for c in two.conditions] == ["icmpc", "vanilla"]
+    plan = two.plan(7)
     kinds = [(s.phase, s.kind) for s in plan]
     assert (
         kinds
@@ -92,7 +96,7 @@ BAD = [
     ("max_tme = 3\n" + THREE, "max_tme", "did you mean 'max_time'"),
     ("max_time = 'long'\n" + THREE, "max_time", "a positive finite number (s)"),
     ("seed = -1\n" + THREE, "seed", "non-negative integer"),
-    ("[conditions.a]\nrobot = 'vrnn'\n", "conditions.a.robot", "a robot name, one of"),
+    ("[conditions.a]\nrobot = 'rrt'\n", "conditions.a.robot", "a robot name, one of"),
     ("[conditions.a]\nlabel = 'A'\n", "conditions.a.robot", "the key is missing"),
     ("[conditions.a]\nrobot = 'stop'\ncolour = 1\n", "conditions.a.colour", "known keys"),
     ("scene = 'moon'\n[conditions.a]\nrobot = 'stop'\n", "scene", "a scene that loads"),

@@ -23,7 +23,13 @@ import numpy as np
 from sandbox.analysis import stats
 from sandbox.analysis.rows import TrialRow
 
-LABELS = {"icmpc": "IC-MPC", "icmpc:paper": "IC-MPC (paper)", "vanilla": "Vanilla-MPC"}
+LABELS = {
+    "icmpc": "IC-MPC",
+    "icmpc:paper": "IC-MPC (paper)",
+    "vanilla": "Vanilla-MPC",
+    "vanilla:paper": "Vanilla-MPC (paper)",
+    "vrnn": "VRNN",
+}
 
 # metric key -> (label, unit, successful trials only, lower is better)
 METRICS: dict[str, tuple[str, str, bool, bool | None]] = {

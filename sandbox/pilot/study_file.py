@@ -178,17 +178,15 @@ def check_settings(study: Study) -> None:
         try:
             check_sections(ov, source=f"{study.source}: {where}")
             check_values(ov)
-            agent = make_agent(study.condition(cond).robot, ov) if cond is not None else None
-        except StudyError:
-            raise
         except ConfigError as exc:
             if str(exc).startswith(study.source):
                 raise StudyError.saying(study.source, where, str(exc).split(": ", 2)[-1]) from None
             key, _, detail = str(exc).partition(": ")
             raise StudyError.saying(study.source, f"{where}.{key}", detail) from None
-        try:
-            if agent is not None:
-                agent.reset(scene, start, np.random.default_rng(0))
-        except ConfigError as exc:  # the controller refuses this scene
-            key = f"conditions.{cond}.robot"
-            raise StudyError.saying(study.source, key, str(exc)) from None
+        if cond is None:
+            continue
+        try:  # the controller cannot be built (a checkpoint) or refuses this scene
+            agent = make_agent(study.condition(cond).robot, ov)
+            agent.reset(scene, start, np.random.default_rng(0))
+        except ConfigError as exc:
+            raise StudyError.saying(study.source, f"conditions.{cond}.robot", str(exc)) from None

@@ -22,7 +22,12 @@ from scenes.model import Scene
 
 CONTROLLERS = ("icmpc", "vanilla", "icmpc:paper", "straight", "stop")
 KEYBOARD = ("keyboard", "interactive", "pad", "joystick")  # --human names for the live person
-TITLES = {"icmpc": "IC-MPC", "vanilla": "Vanilla-MPC", "icmpc:paper": "IC-MPC (paper)"}
+TITLES = {
+    "icmpc": "IC-MPC",
+    "vanilla": "Vanilla-MPC",
+    "icmpc:paper": "IC-MPC (paper)",
+    "vrnn": "VRNN",
+}
 
 
 def controller_cycle(first: str) -> list[str]:

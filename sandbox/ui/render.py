@@ -296,6 +296,7 @@ class WorldRenderer:
         self, surf: pygame.Surface, cam: Camera, tick: Tick, info: Mapping[str, Any], plan_dt: float
     ) -> None:
         th = self.theme
+        self._draw_prediction(surf, cam, info)
         ro = _array(info.get("rollouts_xy"), 3)
         if ro is not None and ro.shape[-1] == 2 and len(ro):
             costs = _array(info.get("rollout_costs"), 1)
@@ -328,6 +329,18 @@ class WorldRenderer:
             for p in px[1:]:  # one dot per plan step: equal time apart
                 draw.disc(surf, th.human_pred, (p[0], p[1]), 3)
             draw.ring(surf, th.human_pred, (px[-1][0], px[-1][1]), 6, 2)
+
+    def _draw_prediction(self, surf: pygame.Surface, cam: Camera, info: Mapping[str, Any]) -> None:
+        """A path predictor's candidate paths of the stick (pale) and the chosen one (the
+        VRNN's `candidates_xy`, `prediction_xy`), under the robot's rollouts and plan."""
+        th = self.theme
+        candidates = _array(info.get("candidates_xy"), 3)
+        for path in candidates if candidates is not None else ():
+            if path.shape[-1] == 2 and len(path) > 1 and np.all(np.isfinite(path)):
+                draw.polyline(surf, lerp(th.stick, th.floor, 0.7), cam.px_array(path), 1)
+        pred = _array(info.get("prediction_xy"), 2)
+        if pred is not None and pred.shape[-1] == 2 and len(pred) > 1 and np.all(np.isfinite(pred)):
+            draw.polyline(surf, th.stick_edge, cam.px_array(pred), 3)
 
     def _draw_belief(
         self, surf: pygame.Surface, cam: Camera, scene: Scene, info: Mapping[str, Any]
