@@ -90,6 +90,10 @@ def episode_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
     return np.random.default_rng(driver_ss), np.random.default_rng(agent_ss)
 
 
+_NO_TRUTH: Mapping[str, Any] = {}  # read only
+_NO_HUMAN = HumanCommand()
+
+
 def _finite(cmd: RobotCommand) -> bool:
     return math.isfinite(cmd.v) and math.isfinite(cmd.omega)
 
@@ -135,6 +139,7 @@ class EpisodeRunner:
         self._info: dict[str, Any] = {}
         self._start_events: list[Event] = []
         self._decision = Decision(STOP, {})
+        self._held_loop: dict[str, Any] = {}
         self._wall0 = 0.0
         self.plan_ms: list[float] = []
         self.faults: dict[str, tuple[int, str]] = {}  # kind -> (events, the first's cause)
@@ -187,23 +192,31 @@ class EpisodeRunner:
         obs, i = self._obs, self._i
         events: list[Event] = self._start_events if i == 0 else []
         decided = i % self.control_every == 0
-        n_plans = len(self.plan_ms)
         if decided:
+            n_plans = len(self.plan_ms)
             self._decision = self._decide(obs, events)
-        cmd = self._decision.command
-        if self.safety is not None:
             loop = {
-                "decided": decided,
+                "decided": True,
                 "plan_ms": self.plan_ms[-1] if len(self.plan_ms) > n_plans else None,
                 "events": tuple(events),
                 "decision": self._decision.info,
                 "control_period": 1.0 / self.loop.control_hz,
             }
+            # between plans only `decided` and `plan_ms` change (no events are added before
+            # the safety layer on a held tick): one dict serves them all
+            self._held_loop = {**loop, "decided": False, "plan_ms": None, "events": ()}
+        else:
+            loop = self._held_loop
+        cmd = self._decision.command
+        if self.safety is not None:
             cmd, safety_events = self.safety.filter(obs, cmd, {**self._info, "loop": loop})
-            events.extend(safety_events)
-        truth = self._info.get("truth", {})
+            if safety_events:
+                events.extend(safety_events)
+        truth = self._info.get("truth", _NO_TRUTH)
         next_obs, info = self.driver.step(cmd)
-        events.extend(info.get("events", ()))
+        driver_events = info.get("events")
+        if driver_events:
+            events.extend(driver_events)
         outcome = info.get("outcome")
         if outcome is None and i + 1 >= self.max_ticks:
             outcome = Outcome("timeout", f"no outcome within {self.loop.max_time:g} s", next_obs.t)
@@ -212,14 +225,17 @@ class EpisodeRunner:
             obs.t,
             obs,
             cmd,
-            info.get("human_cmd", HumanCommand()),
+            info.get("human_cmd", _NO_HUMAN),
             decided,
             self._decision.info,
             truth,
-            tuple(events),
+            tuple(events) if events else (),
             None,
         )
-        self._write(tick)
+        if tick.events:
+            self._count_faults(tick)
+        if self.recorder is not None:
+            self.recorder.write(tick)
         self._obs, self._info, self._i = next_obs, info, i + 1
         if outcome is not None:
             self._finish(outcome)
@@ -228,12 +244,15 @@ class EpisodeRunner:
         return tick
 
     def _write(self, tick: Tick) -> None:
+        self._count_faults(tick)
+        if self.recorder is not None:
+            self.recorder.write(tick)
+
+    def _count_faults(self, tick: Tick) -> None:
         for e in tick.events:
             if e.kind in FAULT_KINDS:
                 n, first = self.faults.get(e.kind, (0, e.cause))
                 self.faults[e.kind] = (n + 1, first)
-        if self.recorder is not None:
-            self.recorder.write(tick)
 
     def _finish(self, outcome: Outcome) -> None:
         """Record the terminal tick (the state at the outcome) and close the recorder."""

@@ -126,6 +126,7 @@ class SafetyLayer:
         self.stats: dict[str, int] = {}
         self._scene: Scene | None = None
         self._dt = 1.0 / 15.0
+        self._free_depth = math.inf  # m, see _fence (set at reset)
         self._prev = STOP
         self._decision_faults: dict[str, str] = {}
         self._operator: str | None = None
@@ -149,6 +150,10 @@ class SafetyLayer:
     def reset(self, scene: Scene, tick_hz: float) -> None:
         """Start a trial in `scene` with commands held for 1/tick_hz s each."""
         self._scene, self._dt = scene, 1.0 / tick_hz
+        cfg = self.config
+        reach = math.hypot(*scene.wrist_xy) + scene.stick_length  # m, base centre to hand end
+        # 1 mm more than needed: rounding in fence_points never takes a point past this
+        self._free_depth = max(cfg.base_margin, cfg.geofence_margin + reach) + 1e-3
         self._prev = STOP
         self.active, self._decision_faults, self._turning = {}, {}, False
         self.stats = dict.fromkeys(
@@ -170,7 +175,9 @@ class SafetyLayer:
         events: list[Event] = []
         self.stats["ticks"] = self.stats.get("ticks", 0) + 1
         reasons = self._reasons(obs, cmd, info, events)
-        turn = self._fence_turn(obs, cmd) if list(reasons) == ["geofence"] else None
+        turn = None
+        if reasons and len(reasons) == 1 and "geofence" in reasons:
+            turn = self._fence_turn(obs, cmd)
         if turn is not None:
             if not self._turning:
                 events.append(
@@ -182,10 +189,11 @@ class SafetyLayer:
                 )
             reasons = {}
         self._turning = turn is not None
-        started = [r for r in reasons if r not in self.active]
-        for r in started:
-            events.append(Event(obs.t, "safety_stop", f"{r}: {reasons[r]}"))
-        if self.active and not reasons:
+        if reasons:
+            for r in reasons:
+                if r not in self.active:
+                    events.append(Event(obs.t, "safety_stop", f"{r}: {reasons[r]}"))
+        elif self.active:
             events.append(Event(obs.t, "safety_resume", "cleared: " + ", ".join(self.active)))
         self.active = reasons
         if reasons:
@@ -219,8 +227,13 @@ class SafetyLayer:
         reasons.update(self._decision_faults)
         if not _finite(cmd.v, cmd.omega):
             reasons.setdefault("agent_nan", f"non-finite command ({cmd.v}, {cmd.omega})")
-        row = obs.as_row()
-        if not _finite(*row[:11]):
+        (rx, ry, rth), (v, w), (hx, hy, hth), (hvx, hvy) = (
+            obs.tf_map_robot,
+            obs.v_robot,
+            obs.tf_map_human,
+            obs.v_map_human,
+        )
+        if not _finite(rx, ry, rth, v, w, obs.wrist_yaw, hx, hy, hth, hvx, hvy):
             reasons["bad_observation"] = "non-finite value in the observation"
         if not obs.mocap_age <= cfg.max_data_age:
             reasons["stale_mocap"] = (
@@ -264,7 +277,12 @@ class SafetyLayer:
     def _fence(self, obs: Observation, cmd: RobotCommand) -> str | None:
         if self._scene is None:
             return None
-        cfg = self.config
+        cfg, ws = self.config, self._scene.workspace
+        x, y, _ = obs.tf_map_robot
+        # every watched point lies within `_reach` of the base centre: a base this deep inside
+        # leaves all of them free, and the geofence would pass any command
+        if min(x - ws.x_min, ws.x_max - x, y - ws.y_min, ws.y_max - y) > self._free_depth:
+            return None
         return geofence(self._scene, obs, cmd, cfg.base_margin, cfg.geofence_margin)
 
     def _bound(self, cmd: RobotCommand) -> RobotCommand:
@@ -289,4 +307,6 @@ class SafetyLayer:
         if k < 1.0:
             v, w = self._prev.v + k * dv, self._prev.omega + k * dw
             st["accel_limited"] += 1
+        elif v == cmd.v and w == cmd.omega:  # within every bound: the same command
+            return cmd
         return RobotCommand(v, w)

@@ -9,15 +9,41 @@ them into numpy arrays where they compute.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any, TypeVar
 
 Pose2 = tuple[float, float, float]
 Vec2 = tuple[float, float]
 
+_T = TypeVar("_T")
+
+
+def _quick_init(cls: type[_T]) -> type[_T]:
+    """Give a frozen, slotted dataclass an `__init__` that stores through the slots' own
+    setters: the same signature, defaults and result as the generated one, about twice as fast
+    (the generated one calls `object.__setattr__` by name for every field, and a few of these
+    are built every tick)."""
+    params: list[str] = []
+    body: list[str] = []
+    scope: dict[str, Any] = {}
+    for k, f in enumerate(fields(cls)):  # type: ignore[arg-type]
+        if f.default_factory is not MISSING:  # not for factory defaults: keep the generated one
+            return cls
+        scope[f"_set{k}"] = getattr(cls, f.name).__set__
+        scope[f"_default{k}"] = f.default
+        params.append(f.name if f.default is MISSING else f"{f.name}=_default{k}")
+        body.append(f"    _set{k}(self, {f.name})\n")
+    exec(f"def __init__(self, {', '.join(params)}):\n{''.join(body)}", scope)
+    init = scope["__init__"]
+    init.__qualname__, init.__doc__ = f"{cls.__qualname__}.__init__", cls.__init__.__doc__
+    cls.__init__ = init  # type: ignore[misc]
+    return cls
+
+
 OUTCOMES = ("goal", "collision", "out_of_bounds", "dropped", "timeout", "aborted", "error")
 
 
+@_quick_init
 @dataclass(frozen=True, slots=True)
 class Observation:
     """What a Stretch plus a motion-capture rig measures at one tick.
@@ -93,6 +119,7 @@ OBSERVATION_COLUMNS = (
 )
 
 
+@_quick_init
 @dataclass(frozen=True, slots=True)
 class RobotCommand:
     """A base velocity command: v forward in m/s, omega CCW in rad/s."""
@@ -104,6 +131,7 @@ class RobotCommand:
 STOP = RobotCommand(0.0, 0.0)
 
 
+@_quick_init
 @dataclass(frozen=True, slots=True)
 class HumanCommand:
     """The planar velocity the person wants to walk at, map frame, m/s."""
@@ -124,6 +152,7 @@ class Decision:
     info: Mapping[str, Any] = field(default_factory=dict)
 
 
+@_quick_init
 @dataclass(frozen=True, slots=True)
 class Event:
     """Something worth recording that happened at time `t` (s): `kind` and a readable `cause`."""
@@ -133,6 +162,7 @@ class Event:
     cause: str = ""
 
 
+@_quick_init
 @dataclass(frozen=True, slots=True)
 class Outcome:
     """How a trial ended: `kind` is one of `OUTCOMES`; `cause` says why; `t` when, s."""
@@ -147,6 +177,7 @@ class Outcome:
         return self.kind == "goal"
 
 
+@_quick_init
 @dataclass(frozen=True, slots=True)
 class Tick:
     """One tick of the loop, as the recorder and the renderer see it.

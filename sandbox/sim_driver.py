@@ -91,7 +91,8 @@ class SimDriver:
             events.append(Event(obs.t, "human_cmd_nan", f"non-finite person command {human_cmd}"))
             hx = hy = 0.0
         world.step(v, omega, hx, hy)
-        events.extend(world.drain_events())
+        if world.has_events:
+            events.extend(world.drain_events())
         self._obs = self._observe()
         info: dict[str, Any] = {
             "truth": world.truth(),
@@ -122,15 +123,25 @@ class SimDriver:
                     self._odom[0] + cfg.odom_noise_v * float(e[0]),
                     self._odom[1] + cfg.odom_noise_omega * float(e[1]),
                 )
+        rth = (th + math.pi) % (2.0 * math.pi) - math.pi
+        if not self._noisy:
+            return Observation(
+                t,
+                (*w.robot_xy, rth),
+                self._odom,
+                w.stick_th - th,  # the wrist yaw
+                (*w.person_xy, w.heading),
+                w.person_v,
+                t - self._odom_t,
+                0.0,
+            )
         (rx, ry), (px, py), hv = w.robot_xy, w.person_xy, w.person_v
-        rth, pth = (th + math.pi) % (2.0 * math.pi) - math.pi, w.heading
-        if self._noisy:
-            assert self._noise_rng is not None
-            e = self._noise_rng.standard_normal(8).tolist()
-            sxy, sth, sv = cfg.mocap_noise_xy, cfg.mocap_noise_theta, cfg.mocap_noise_v
-            rx, ry, rth = rx + sxy * e[0], ry + sxy * e[1], _wrap(rth + sth * e[2])
-            px, py, pth = px + sxy * e[3], py + sxy * e[4], _wrap(pth + sth * e[5])
-            hv = (hv[0] + sv * e[6], hv[1] + sv * e[7])
+        assert self._noise_rng is not None
+        e = self._noise_rng.standard_normal(8).tolist()
+        sxy, sth, sv = cfg.mocap_noise_xy, cfg.mocap_noise_theta, cfg.mocap_noise_v
+        rx, ry, rth = rx + sxy * e[0], ry + sxy * e[1], _wrap(rth + sth * e[2])
+        px, py, pth = px + sxy * e[3], py + sxy * e[4], _wrap(w.heading + sth * e[5])
+        hv = (hv[0] + sv * e[6], hv[1] + sv * e[7])
         return Observation(
             t,
             (rx, ry, rth),

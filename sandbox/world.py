@@ -47,7 +47,7 @@ import pymunk
 import pymunk.autogeometry
 from pymunk._chipmunk_cffi import lib as _cp
 
-from agents.diffdrive import ramp, wheel_speeds
+from agents.diffdrive import wheel_speeds
 from agents.geometry import stick_pose_scalar
 from agents.types import Event, Outcome
 from sandbox.world_config import WorldConfig
@@ -55,6 +55,13 @@ from sandbox.world_outcomes import WorldOutcomes
 from scenes.model import Obstacle, Scene
 
 __all__ = ["World", "WorldConfig", "obstacle_shapes"]
+
+# Chipmunk's functions the per-tick path calls, bound once
+_get_position, _get_velocity = _cp.cpBodyGetPosition, _cp.cpBodyGetVelocity
+_get_angle, _get_angular_velocity = _cp.cpBodyGetAngle, _cp.cpBodyGetAngularVelocity
+_set_velocity, _set_angular_velocity = _cp.cpBodySetVelocity, _cp.cpBodySetAngularVelocity
+_set_max_force, _get_impulse = _cp.cpConstraintSetMaxForce, _cp.cpConstraintGetImpulse
+_space_step = _cp.cpSpaceStep
 
 ROBOT, PERSON, STICK, STATIC = 1, 2, 4, 8  # collision categories and collision types
 _WHO = {STICK: "the stick", ROBOT: "the robot", PERSON: "the person"}
@@ -164,6 +171,10 @@ class World(WorldOutcomes):
         self._c_person_ctrl = self._person_ctrl._body
         joints = (self.wrist, self.hand, self._robot_drive, self._person_drive)
         self._c_joints = tuple(j._constraint for j in joints)
+        # constants of the per-tick path, computed as the step computed them
+        self._wheel_step = cfg.wheel_accel * self.dt  # m/s a wheel's speed changes per step
+        self._person_gain = cfg.person_mass / cfg.person_response_time  # N per m/s of error
+        self._half_length, self._inv_dt = 0.5 * self.stick_length, 1.0 / self.dt
 
     def _build_robot(self, scene: Scene, pose: tuple[float, float, float]) -> pymunk.Shape:
         """The base, its control body and its velocity drive; returns the footprint shape."""
@@ -257,26 +268,39 @@ class World(WorldOutcomes):
         speed = math.hypot(vx, vy)
         if speed > cfg.person_max_speed:
             vx, vy = vx * cfg.person_max_speed / speed, vy * cfg.person_max_speed / speed
-        _cp.cpBodySetVelocity(self._c_person_ctrl, (vx, vy))
+        _set_velocity(self._c_person_ctrl, (vx, vy))
         sep = cfg.wheel_separation
         target_l, target_r = wheel_speeds(v, omega, sep, cfg.max_wheel_speed)
-        dv = cfg.wheel_accel * self.dt
+        dv = self._wheel_step
         left, right = self.wheels
         robot, ctrl, space, dt = self._c_robot, self._c_robot_ctrl, self._c_space, self.dt
         person, p_drive = self._c_person, self._c_joints[3]
-        gain, f_max = cfg.person_mass / cfg.person_response_time, cfg.person_max_force
+        gain, f_max = self._person_gain, cfg.person_max_force
         n0 = self.ticks * self.substeps
+        cos, sin, hypot = math.cos, math.sin, math.hypot
         for k in range(self.substeps):
-            pv = _cp.cpBodyGetVelocity(person)
-            f = gain * math.hypot(vx - pv.x, vy - pv.y)
-            _cp.cpConstraintSetMaxForce(p_drive, f if f < f_max else f_max)
-            left, right = ramp(left, target_l, dv), ramp(right, target_r, dv)
+            pv = _get_velocity(person)
+            f = gain * hypot(vx - pv.x, vy - pv.y)
+            _set_max_force(p_drive, f if f < f_max else f_max)
+            # agents.diffdrive.ramp of each wheel, inline (it runs every physics step)
+            if target_l > left + dv:
+                left = left + dv
+            elif target_l < left - dv:
+                left = left - dv
+            else:
+                left = target_l
+            if target_r > right + dv:
+                right = right + dv
+            elif target_r < right - dv:
+                right = right - dv
+            else:
+                right = target_r
             v_b = 0.5 * (left + right)
-            th = _cp.cpBodyGetAngle(robot)
-            _cp.cpBodySetVelocity(ctrl, (v_b * math.cos(th), v_b * math.sin(th)))
-            _cp.cpBodySetAngularVelocity(ctrl, (right - left) / sep)
+            th = _get_angle(robot)
+            _set_velocity(ctrl, (v_b * cos(th), v_b * sin(th)))
+            _set_angular_velocity(ctrl, (right - left) / sep)
             self._t_step = (n0 + k + 1) * dt
-            _cp.cpSpaceStep(space, dt)
+            _space_step(space, dt)
         self.wheels = (left, right)
         self.ticks += 1
         self.t = self.ticks / cfg.tick_hz
@@ -287,25 +311,26 @@ class World(WorldOutcomes):
     def _read(self) -> None:
         """Cache the state of this tick as plain floats."""
         r, s, p = self._c_robot, self._c_stick, self._c_person
-        pos, vel = _cp.cpBodyGetPosition(r), _cp.cpBodyGetVelocity(r)
-        self.robot_xy, self.robot_th = (pos.x, pos.y), _cp.cpBodyGetAngle(r)
-        self.robot_v, self.robot_omega = (vel.x, vel.y), _cp.cpBodyGetAngularVelocity(r)
-        pos = _cp.cpBodyGetPosition(s)
-        sx, sy, phi = pos.x, pos.y, _cp.cpBodyGetAngle(s)
+        pos, vel = _get_position(r), _get_velocity(r)
+        x, y, th = pos.x, pos.y, _get_angle(r)
+        self.robot_xy, self.robot_th = (x, y), th
+        self.robot_v, self.robot_omega = (vel.x, vel.y), _get_angular_velocity(r)
+        pos = _get_position(s)
+        sx, sy, phi = pos.x, pos.y, _get_angle(s)
         self.stick_xy, self.stick_th = (sx, sy), phi
-        half = 0.5 * self.stick_length
+        half = self._half_length
         ex, ey = -half * math.sin(phi), half * math.cos(phi)  # centre -> wrist end
-        self.wrist_end, self.hand_end = (sx + ex, sy + ey), (sx - ex, sy - ey)
-        pos, vel = _cp.cpBodyGetPosition(p), _cp.cpBodyGetVelocity(p)
-        self.person_xy, self.person_v = (pos.x, pos.y), (vel.x, vel.y)
-        x, y = self.robot_xy
-        c, sn = math.cos(self.robot_th), math.sin(self.robot_th)
+        wex, wey, hex_, hey = sx + ex, sy + ey, sx - ex, sy - ey
+        self.wrist_end, self.hand_end = (wex, wey), (hex_, hey)
+        pos, vel = _get_position(p), _get_velocity(p)
+        px, py = pos.x, pos.y
+        self.person_xy, self.person_v = (px, py), (vel.x, vel.y)
+        c, sn = math.cos(th), math.sin(th)
         wx, wy = self.wrist_xy
         ax, ay = x + c * wx - sn * wy, y + sn * wx + c * wy
-        self.wrist_stretch = math.hypot(ax - self.wrist_end[0], ay - self.wrist_end[1])
-        px, py = self.person_xy
-        self.hand_stretch = math.hypot(px - self.hand_end[0], py - self.hand_end[1])
-        inv_dt, impulse = 1.0 / self.dt, _cp.cpConstraintGetImpulse
+        self.wrist_stretch = math.hypot(ax - wex, ay - wey)
+        self.hand_stretch = math.hypot(px - hex_, py - hey)
+        inv_dt, impulse = self._inv_dt, _get_impulse
         wrist, hand, r_drive, p_drive = self._c_joints
         self.wrist_force, self.hand_force = impulse(wrist) * inv_dt, impulse(hand) * inv_dt
         self.robot_drive_force = impulse(r_drive) * inv_dt

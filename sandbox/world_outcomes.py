@@ -88,6 +88,21 @@ class WorldOutcomes:
             t, who, name = self._contacts[0]
             return Outcome("collision", f"{who} touched {name}", t)
         cfg, sc = self.config, self.scene
+        ws, drop = sc.workspace, cfg.drop_stretch
+        (ax, ay), (bx, by) = self.wrist_end, self.hand_end
+        if (  # the usual tick: nothing dropped, both ends inside; only the goal is left to check
+            self.wrist_stretch <= drop
+            and self.hand_stretch <= drop
+            and ws.x_min <= ax <= ws.x_max
+            and ws.y_min <= ay <= ws.y_max
+            and ws.x_min <= bx <= ws.x_max
+            and ws.y_min <= by <= ws.y_max
+        ):
+            gx, gy = sc.goal
+            d = segment_distance(ax, ay, bx, by, gx, gy)
+            if d <= sc.goal_radius:
+                return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
+            return None
         for label, stretch in (("wrist", self.wrist_stretch), ("hand", self.hand_stretch)):
             if stretch > cfg.drop_stretch:
                 return Outcome(
@@ -109,6 +124,11 @@ class WorldOutcomes:
         if d <= sc.goal_radius:
             return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
         return None
+
+    @property
+    def has_events(self) -> bool:
+        """True when `drain_events` has something to return."""
+        return bool(self._events)
 
     def drain_events(self) -> list[Event]:
         """Events since the last call (contacts between robot and person, wrist limits)."""
