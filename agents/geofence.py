@@ -56,6 +56,8 @@ def geofence(
     """Why `cmd` may not be sent (a watched point near or past the edge moving further out),
     or None when it may."""
     ws = scene.workspace
+    if _all_free(scene, obs.tf_map_robot, obs.wrist_yaw, base_margin, stick_margin):
+        return None
 
     def depth(x: float, y: float) -> float:
         return min(x - ws.x_min, ws.x_max - x, y - ws.y_min, ws.y_max - y)
@@ -76,3 +78,31 @@ def geofence(
                 return f"{where} {-inside:.2f} m outside the workspace, moving further out"
             return f"{where} {inside:.2f} m inside the workspace (margin {m:.2f} m), moving out"
     return None
+
+
+def _all_free(
+    scene: Scene, tf_map_robot: Pose, wrist_yaw: float, base_margin: float, stick_margin: float
+) -> bool:
+    """True when every watched point is inside by more than its margin (+ 1 um, more than any
+    rounding between this and `fence_points`): then no command is refused. The common case,
+    answered without building the points."""
+    ws, (x, y, th) = scene.workspace, tf_map_robot
+    x0, x1, y0, y1 = ws.x_min, ws.x_max, ws.y_min, ws.y_max
+    m = base_margin + 1e-6
+    if not (x - x0 > m and x1 - x > m and y - y0 > m and y1 - y > m):
+        return False
+    (wx, wy), length, m = scene.wrist_xy, scene.stick_length, stick_margin + 1e-6
+    c, s = math.cos(th), math.sin(th)
+    ax, ay = x + c * wx - s * wy, y + s * wx + c * wy  # the wrist end
+    phi = th + wrist_yaw
+    bx, by = ax + length * math.sin(phi), ay - length * math.cos(phi)  # the hand end
+    return (
+        ax - x0 > m
+        and x1 - ax > m
+        and ay - y0 > m
+        and y1 - ay > m
+        and bx - x0 > m
+        and x1 - bx > m
+        and by - y0 > m
+        and y1 - by > m
+    )

@@ -33,7 +33,8 @@ def segment_distance(ax: float, ay: float, bx: float, by: float, px: float, py: 
     """Distance (m) from the point p to the segment a-b, plain floats (one call per tick)."""
     dx, dy = bx - ax, by - ay
     den = dx * dx + dy * dy
-    t = min(max(((px - ax) * dx + (py - ay) * dy) / den, 0.0), 1.0) if den > 0.0 else 0.0
+    t = ((px - ax) * dx + (py - ay) * dy) / den if den > 0.0 else 0.0
+    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t  # clipped to the segment
     return math.hypot(ax + t * dx - px, ay + t * dy - py)
 
 

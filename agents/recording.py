@@ -221,8 +221,22 @@ class RunRecorder:
             return None
         template, n_values, skip = plan
         cmd, hum, obs = tick.robot_cmd, tick.human_cmd, tick.obs
-        vals: list[Any] = [tick.i, round(tick.t, 9), *obs.as_row()]
-        vals += (cmd.v, cmd.omega, hum.vx, hum.vy, int(tick.decided))
+        vals: list[Any] = [  # Observation.as_row() order
+            tick.i,
+            round(tick.t, 9),
+            *obs.tf_map_robot,
+            *obs.v_robot,
+            obs.wrist_yaw,
+            *obs.tf_map_human,
+            *obs.v_map_human,
+            obs.odom_age,
+            obs.mocap_age,
+            cmd.v,
+            cmd.omega,
+            hum.vx,
+            hum.vy,
+            int(tick.decided),
+        ]
         for k, v in truth.items():
             if type(v) is float:
                 vals.append(v)

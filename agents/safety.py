@@ -126,7 +126,6 @@ class SafetyLayer:
         self.stats: dict[str, int] = {}
         self._scene: Scene | None = None
         self._dt = 1.0 / 15.0
-        self._free_depth = math.inf  # m, see _fence (set at reset)
         self._prev = STOP
         self._decision_faults: dict[str, str] = {}
         self._operator: str | None = None
@@ -150,10 +149,6 @@ class SafetyLayer:
     def reset(self, scene: Scene, tick_hz: float) -> None:
         """Start a trial in `scene` with commands held for 1/tick_hz s each."""
         self._scene, self._dt = scene, 1.0 / tick_hz
-        cfg = self.config
-        reach = math.hypot(*scene.wrist_xy) + scene.stick_length  # m, base centre to hand end
-        # 1 mm more than needed: rounding in fence_points never takes a point past this
-        self._free_depth = max(cfg.base_margin, cfg.geofence_margin + reach) + 1e-3
         self._prev = STOP
         self.active, self._decision_faults, self._turning = {}, {}, False
         self.stats = dict.fromkeys(
@@ -277,12 +272,7 @@ class SafetyLayer:
     def _fence(self, obs: Observation, cmd: RobotCommand) -> str | None:
         if self._scene is None:
             return None
-        cfg, ws = self.config, self._scene.workspace
-        x, y, _ = obs.tf_map_robot
-        # every watched point lies within `_reach` of the base centre: a base this deep inside
-        # leaves all of them free, and the geofence would pass any command
-        if min(x - ws.x_min, ws.x_max - x, y - ws.y_min, ws.y_max - y) > self._free_depth:
-            return None
+        cfg = self.config
         return geofence(self._scene, obs, cmd, cfg.base_margin, cfg.geofence_margin)
 
     def _bound(self, cmd: RobotCommand) -> RobotCommand:

@@ -9,7 +9,7 @@ pillar. Map frame, metres; plain floats (one call per tick).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from agents.geometry import segment_distance
@@ -57,15 +57,28 @@ class Pass:
     ny: float
     s: float
     outline: tuple[tuple[float, float], ...] = ()
+    # the outline's edges (ax, ay, bx, by, bx - ax, by - ay, squared length), made once
+    edges: tuple[tuple[float, ...], ...] = field(default=(), init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        pts = self.outline
+        edges = tuple(
+            (ax, ay, bx, by, bx - ax, by - ay, (bx - ax) * (bx - ax) + (by - ay) * (by - ay))
+            for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1], strict=True)
+        )
+        object.__setattr__(self, "edges", edges)
 
     def gap(self, px: float, py: float) -> float:
         """Distance (m) from (px, py) to the obstacle's outline; 0 inside."""
         if not self.outline:
             return max(0.0, math.hypot(px - self.cx, py - self.cy) - self.extent)
-        pts = self.outline
-        best, inside = math.inf, False
-        for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1], strict=True):
-            best = min(best, segment_distance(ax, ay, bx, by, px, py))
+        best, inside, hypot = math.inf, False, math.hypot
+        for ax, ay, bx, by, dx, dy, den in self.edges:
+            # segment_distance(ax, ay, bx, by, px, py), inline: one call per edge and tick
+            t = ((px - ax) * dx + (py - ay) * dy) / den if den > 0.0 else 0.0
+            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t  # clipped to the edge
+            d = hypot(ax + t * dx - px, ay + t * dy - py)
+            best = d if d < best else best
             if (ay > py) != (by > py) and px < (bx - ax) * (py - ay) / (by - ay) + ax:
                 inside = not inside
         return 0.0 if inside else best
