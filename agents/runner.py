@@ -149,6 +149,17 @@ class EpisodeRunner:
         """True once the trial has an outcome."""
         return self.outcome is not None
 
+    @property
+    def observation(self) -> Observation | None:
+        """The observation the next `step()` starts from (the agent's next input), or None
+        before `reset()`."""
+        return self._obs
+
+    @property
+    def truth(self) -> Mapping[str, Any]:
+        """The driver's ground truth at that observation (empty before `reset()`)."""
+        return self._info.get("truth", _NO_TRUTH)
+
     def reset(self) -> None:
         """Start the trial: reset driver and agent with seeded generators; open the recorder."""
         driver_rng, agent_rng = episode_rngs(self.seed)
