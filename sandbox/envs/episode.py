@@ -142,9 +142,7 @@ class Episode:
         self.world = section_config("world", ov)
         self.icmpc = section_config("icmpc", ov)  # the robot's limits (the action space)
         self.robot: Any = EnvAgent() if role in ("robot", "both") else make_agent(spec.robot, ov)
-        self.person: Any = (
-            EnvPerson() if role in ("person", "both") else make_human(spec.human, ov)
-        )
+        self.person: Any = EnvPerson() if role in ("person", "both") else make_human(spec.human, ov)
         self.observer = None
         if settings.belief and isinstance(self.robot, EnvAgent):
             self.observer = BeliefObserver(self.scene, self.icmpc.profile)

@@ -19,7 +19,6 @@ from sandbox.envs.settings import EnvSettings, parse_config
 __all__ = ["RENDER_MODES", "Frontend"]
 
 RENDER_MODES = ("human", "rgb_array")
-RESET_OPTIONS = ("config",)
 
 
 class Frontend:
@@ -66,7 +65,9 @@ class Frontend:
         self.seeded = False
         self.close_view()
         icmpc = episode.icmpc
-        self.robot_action = env_spaces.action_space("robot", icmpc.v_min, icmpc.v_max, icmpc.omega_max)
+        self.robot_action = env_spaces.action_space(
+            "robot", icmpc.v_min, icmpc.v_max, icmpc.omega_max
+        )
         self.person_action = env_spaces.action_space("person", 0.0, 0.0, 0.0)
         self.observation: spaces.Space[Any] = env_spaces.observation_space(
             episode.scene, settings.spec.max_time, settings.observation
@@ -74,12 +75,8 @@ class Frontend:
         self.render_fps = episode.tick_hz / episode.ticks_per_step
 
     def options(self, options: Mapping[str, Any] | None) -> None:
-        """Apply reset options (`{"config": {...}}` reconfigures)."""
-        for key in options or {}:
-            if key not in RESET_OPTIONS:
-                raise ConfigError(
-                    f"reset options: {key}: unknown; expected one of {', '.join(RESET_OPTIONS)}"
-                )
+        """Apply reset options: `{"config": {...}}` reconfigures (other keys are not read, as
+        Gymnasium and PettingZoo leave options to each environment)."""
         if options and options.get("config") is not None:
             self.configure(options["config"])
 

@@ -82,7 +82,9 @@ class CotransportParallelEnv(ParallelEnv[str, Any, np.ndarray]):
             f.render()
         return {a: f.observe(obs) for a in AGENTS}, {a: dict(info) for a in AGENTS}
 
-    def step(self, actions: Mapping[str, Any]) -> tuple[
+    def step(
+        self, actions: Mapping[str, Any]
+    ) -> tuple[
         dict[str, Any],
         dict[str, float],
         dict[str, bool],

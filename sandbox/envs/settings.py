@@ -76,7 +76,8 @@ class EnvSettings:
         reward: the weights. observation: "dict" or "box".
         ticks_per_step: ticks per environment step (None: one control period).
         metrics: compute the study's metrics at each episode's end (info["metrics"]).
-        belief: in the robot-as-agent role, infer the robot's belief as IC-MPC does.
+        belief: where the robot is the learner, infer its belief as IC-MPC does (default: when
+            the reward has an entropy term).
     """
 
     role: str
@@ -130,7 +131,9 @@ def _side(config: Mapping[str, Any], key: str, role: str, default: str) -> str:
         return AGENT
     value = config.get(key, default)
     if not isinstance(value, str) or not value.strip():
-        raise ConfigError(f"config: {key}: expected a {key} spec such as {default!r}, got {value!r}")
+        raise ConfigError(
+            f"config: {key}: expected a {key} spec such as {default!r}, got {value!r}"
+        )
     return value.strip()
 
 
@@ -219,7 +222,8 @@ def parse_config(config: Mapping[str, Any] | None, role: str) -> EnvSettings:
         observation=observation,
         ticks_per_step=per,
         metrics=_flag(config, "metrics", True),
-        belief=_flag(config, "belief", True),
+        # IC-MPC's inference costs about half a step: on when asked for or rewarded
+        belief=_flag(config, "belief", weights_cfg.entropy != 0.0),
     )
 
 
@@ -227,4 +231,3 @@ def checked_start(scene: Any, starts: tuple[str, ...]) -> None:
     """Refuse a start the scene does not have, with the scene's own message."""
     for name in starts:
         scene.start(name)
-

@@ -90,7 +90,13 @@ class CotransportEnv(gym.Env[Any, np.ndarray]):
         f.after_step()
         if self.render_mode == "human":
             f.render()
-        return f.observe(result.obs), result.reward, result.terminated, result.truncated, result.info
+        return (
+            f.observe(result.obs),
+            result.reward,
+            result.terminated,
+            result.truncated,
+            result.info,
+        )
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
         """The frame ("rgb_array"), or draw the window ("human")."""

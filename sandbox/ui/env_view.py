@@ -29,9 +29,7 @@ class EnvView:
         fps: the window's frame rate, Hz (one frame per environment step).
     """
 
-    def __init__(
-        self, scene: Scene, mode: str, fps: float, size: tuple[int, int] = SIZE
-    ) -> None:
+    def __init__(self, scene: Scene, mode: str, fps: float, size: tuple[int, int] = SIZE) -> None:
         self.scene, self.mode = scene, mode
         if not pygame.get_init():
             pygame.init()
