@@ -43,6 +43,11 @@ def build_trial(
     loop_ov = {"loop": {"max_time": spec.max_time, **spec.section("loop")}}  # loop.* wins
     loop = section_config("loop", loop_ov)
     safety_cfg = section_config("safety", ov)
+    if safety_cfg.overrun == "enforce":  # the machine's load would decide the trial's course
+        raise ConfigError(
+            "safety.overrun: expected record or ignore in the simulator (enforce stops the "
+            "robot when a plan is slow on this machine; rehearse it with robot --driver fake)"
+        )
     agent = agent or make_agent(spec.robot, ov)
     human = human or make_human(spec.human, ov)
     driver = SimDriver(human, world_cfg)

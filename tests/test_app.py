@@ -17,6 +17,7 @@ import pytest  # noqa: E402
 from agents.spec import TrialSpec  # noqa: E402
 from sandbox import input as inp  # noqa: E402
 from sandbox.app import App, AppOptions  # noqa: E402
+from sandbox.cli import main  # noqa: E402
 from sandbox.ui.render import Overlays  # noqa: E402
 from tests.test_input import FakeJoystick, added, axis, removed  # noqa: E402
 
@@ -234,10 +235,13 @@ def test_live_tuning_changes_the_planner_and_is_recorded(app_factory, tmp_path) 
     frames(app, 2)
     assert app.live.agent.config.w_ent == pytest.approx(1.25)
     app.close()
-    lines = (run_dirs(tmp_path)[0] / "ticks.jsonl").read_text().splitlines()
-    rows = [json.loads(line) for line in lines]
-    tuned = [r["agent"]["tune_w_ent"] for r in rows if "agent" in r]
-    assert tuned[0] == pytest.approx(1.0) and tuned[-1] == pytest.approx(1.25)
+    first, second = run_dirs(tmp_path)[:2]
+    rows = [json.loads(line) for line in (first / "ticks.jsonl").read_text().splitlines()]
+    tuned = [r["agent"] for r in rows if any(k.startswith("tune_") for k in r.get("agent", {}))]
+    assert len(tuned) == 1  # recorded once, at the plan where the change took effect
+    assert tuned[0]["tune_w_ent"] == pytest.approx(1.25) and tuned[0]["tune_samples"] == 50
+    for run in (first, second):  # the re-simulation applies them at the same plan
+        assert main(["check", str(run)]) == 0
 
 
 def test_vanilla_keeps_its_entropy_weight_at_zero(app_factory) -> None:  # type: ignore[no-untyped-def]

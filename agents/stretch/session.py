@@ -6,7 +6,7 @@ layer and the recorder, around the same `EpisodeRunner` as the simulator (tick =
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from agents.config import ConfigError
 from agents.recording import RunRecorder
@@ -21,6 +21,9 @@ from agents.stretch.fake import FakeLab, RehearsalDriver
 from agents.stretch.faults import LASTING, FaultSchedule, FaultyAgent
 from agents.stretch.sources import open_source
 from scenes.loader import load_scene
+
+if TYPE_CHECKING:
+    from scenes.model import Scene
 
 
 @dataclass
@@ -38,15 +41,16 @@ class RobotSession:
 ROBOT_DRIVERS = ("stretch", "fake")
 
 
-def build_robot_session(spec: TrialSpec) -> RobotSession:
+def build_robot_session(spec: TrialSpec, *, scene: Scene | None = None) -> RobotSession:
     """Build the trial of `spec` on the real robot (`driver = "stretch"`) or the fake robot and
-    lab (`"fake"`, whose simulated person is `spec.human`); bad input raises ConfigError (or a
+    lab (`"fake"`, whose simulated person is `spec.human`); `scene` is the scene ready-made (a
+    re-simulation's recorded one) instead of `spec.scene`. Bad input raises ConfigError (or a
     registry/scene error), and for the real robot a stretch_body that cannot be imported here
     raises StretchError."""
     if spec.driver not in ROBOT_DRIVERS:
         expected = ", ".join(ROBOT_DRIVERS)
         raise ConfigError(f"--driver {spec.driver!r}: expected one of {expected} on a robot")
-    scene = load_scene(spec.scene)
+    scene = scene or load_scene(spec.scene)
     try:
         scene.start(spec.start)
     except KeyError as exc:

@@ -10,10 +10,16 @@ import tempfile
 from pathlib import Path
 
 HELP = "re-simulate a recording with its person replayed; exit 0 if it reproduces tick by tick"
+EPILOG = (
+    "exit codes: 0 reproduced, 1 differs (the first tick and field are printed), 2 bad input, "
+    "3 nothing to re-simulate (a real robot's recording, an imported bag: the line says why)"
+)
+NOT_RESIMULABLE = 3
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the check arguments."""
+    p.epilog = EPILOG
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (meta.json + ticks.jsonl)")
     p.add_argument("--keep", metavar="DIR", help="keep the re-simulated run under DIR")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -22,10 +28,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Re-simulate and compare; 0 when identical, 1 with the first differing tick and field."""
     from agents.recording_reader import read_meta
-    from sandbox.reproduce import compare_runs, resimulate
+    from sandbox.reproduce import compare_runs, resimulate, why_not
 
     run_dir = Path(args.run_dir)
     meta = read_meta(run_dir)
+    reason = why_not(meta)
+    if reason is not None:
+        if args.json:
+            print(json.dumps({"run_dir": str(run_dir), "reproduced": None, "why_not": reason}))
+        else:
+            print(f"not re-simulated: {reason} ({run_dir})")
+        return NOT_RESIMULABLE
     keep: str | None = args.keep
     out_dir = keep or tempfile.mkdtemp(prefix="check_")
     try:

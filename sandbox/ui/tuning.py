@@ -1,15 +1,18 @@
 """Live tuning of a controller's w_ent, w_obs, clearance and sample count from the keyboard.
 
-Changes go to the agent through its `retune(**changes)` method (IC-MPC and Vanilla-MPC have
-one); they take effect at the next plan. `TunedAgent` wraps the agent so every planning tick
-records the values in use (`tune_w_ent`, ... in the decision info, hence in ticks.jsonl), and the
-values carry over to the next trial, where they are applied before the recording opens.
+`TunedAgent` wraps the agent; a change asked for with the keys is held until the wrapper's next
+plan, which applies it through the agent's `retune(**changes)` (IC-MPC and Vanilla-MPC have
+one) and records it in that plan's decision info (`tune_w_ent`, ... : the new values, only at
+the plan where they took effect, hence in ticks.jsonl). The re-simulation of `main.py check`
+wraps the agent the same way with the recorded changes by plan number (`schedule`), so a tuned
+trial reproduces, and an untouched one records nothing the plain agent does not. The values
+carry over to the next trial, where they take effect at its first plan.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from typing import Any
 
 from agents.types import Decision, Observation
@@ -88,10 +91,10 @@ class Tuner:
             return f"{getattr(agent, 'name', 'this controller')} has no live tuning"
         if locked(agent, k):
             return "Vanilla-MPC has no entropy term (w_ent stays 0)"
-        cfg = getattr(agent, "inner", agent).config
+        cfg = _config(agent)
         value = k.nudge(float(getattr(cfg, k.field)), direction)
         try:
-            apply(agent, {k.field: value})
+            request(agent, {k.field: value})
         except ValueError as exc:
             return f"{k.label}: {exc}"
         self.changes[k.field] = value
@@ -101,7 +104,7 @@ class Tuner:
         """Back to the config the trial was built with (`defaults`)."""
         self.changes.clear()
         if tunable(agent) and defaults is not None:
-            apply(
+            request(
                 agent, {k.field: getattr(defaults, k.field) for k in KNOBS if not locked(agent, k)}
             )
         return "tuning reset to the defaults"
@@ -110,35 +113,66 @@ class Tuner:
         """Carry the changes over to a new trial's agent (where they apply)."""
         if self.changes and tunable(agent):
             keep = {k.field for k in KNOBS if not locked(agent, k)}
-            apply(agent, {f: v for f, v in self.changes.items() if f in keep})
+            request(agent, {f: v for f, v in self.changes.items() if f in keep})
 
     def rows(self, agent: Any) -> list[tuple[str, str, bool]]:
         """(label, value, selected) for the panel."""
         if not tunable(agent):
             return [("(none)", "this controller has no live tuning", False)]
-        cfg = getattr(agent, "inner", agent).config
+        cfg = _config(agent)
         return [
             (k.label, k.text(float(getattr(cfg, k.field))), i == self.index)
             for i, k in enumerate(KNOBS)
         ]
 
 
-def apply(agent: Any, changes: dict[str, float]) -> None:
-    """Send `changes` to the agent's `retune` (ints for integer knobs)."""
+def _typed(changes: Mapping[str, float]) -> dict[str, Any]:
+    """`changes` with ints for the integer knobs."""
+    integer = {k.field for k in KNOBS if k.integer}
+    return {f: (int(v) if f in integer else v) for f, v in changes.items()}
+
+
+def _config(agent: Any) -> Any:
+    """The config the agent plans with from its next plan (with the changes it holds)."""
+    preview = getattr(agent, "preview", None)
+    return preview() if callable(preview) else getattr(agent, "inner", agent).config
+
+
+def request(agent: Any, changes: Mapping[str, float]) -> None:
+    """Ask for `changes` at the agent's next plan (a `TunedAgent`), or apply them now.
+
+    Raises:
+        ValueError: a value the agent's config refuses (nothing is changed).
+    """
     if not changes:
         return
-    typed = {
-        f: (int(v) if any(k.field == f and k.integer for k in KNOBS) else v)
-        for f, v in changes.items()
-    }
-    getattr(agent, "inner", agent).retune(**typed)
+    if isinstance(agent, TunedAgent):
+        agent.request(changes)
+    else:
+        apply(agent, changes)
+
+
+def apply(agent: Any, changes: Mapping[str, float]) -> None:
+    """Send `changes` to the agent's `retune` now (ints for integer knobs)."""
+    if changes:
+        getattr(agent, "inner", agent).retune(**_typed(changes))
 
 
 class TunedAgent:
-    """Wraps an agent: same name, config and behaviour; adds the tuned values to the info."""
+    """Wraps an agent: same name, config and behaviour; changes take effect at its next plan
+    and are recorded there.
 
-    def __init__(self, inner: Any) -> None:
+    Args:
+        inner: the agent.
+        schedule: changes to apply by plan number (0 = the first plan): a re-simulation's
+            recorded tuning.
+    """
+
+    def __init__(self, inner: Any, schedule: Mapping[int, Mapping[str, float]] | None = None):
         self.inner = inner
+        self.schedule = {int(k): dict(v) for k, v in (schedule or {}).items()}
+        self.pending: dict[str, float] = {}
+        self.plans = 0
 
     @property
     def name(self) -> str:
@@ -154,17 +188,37 @@ class TunedAgent:
         """The wrapped agent's current config."""
         return getattr(self.inner, "config", None)
 
+    def preview(self) -> Any:
+        """The config from the next plan on: the current one with the held changes."""
+        cfg = self.config
+        return replace(cfg, **_typed(self.pending)) if cfg is not None and self.pending else cfg
+
+    def request(self, changes: Mapping[str, float]) -> None:
+        """Hold `changes` for the next plan.
+
+        Raises:
+            ValueError: a value the agent's config refuses (nothing is held).
+        """
+        cfg = self.config
+        if cfg is None:
+            raise ValueError(f"{self.name} has no config to tune")
+        replace(cfg, **_typed({**self.pending, **changes}))  # validates as the agent will
+        self.pending.update(changes)
+
     def reset(self, scene: Any, start: str, rng: Any) -> None:
-        """Reset the wrapped agent."""
+        """Reset the wrapped agent; plans are counted from here."""
         self.inner.reset(scene, start, rng)
+        self.plans = 0
 
     def act(self, obs: Observation) -> Decision:
-        """The wrapped agent's decision with `tune_<field>` entries for the recording."""
+        """Apply the changes due at this plan, then the wrapped agent's decision, with a
+        `tune_<field>` entry per change when there were any."""
+        changes = {**self.schedule.get(self.plans, {}), **self.pending}
+        self.pending = {}
+        self.plans += 1
+        if changes:
+            apply(self.inner, changes)
         d = self.inner.act(obs)
-        cfg = self.config
-        if cfg is None or not tunable(self.inner):
+        if not changes:
             return d
-        extra = {f"tune_{k.field}": float(getattr(cfg, k.field)) for k in KNOBS}
-        if not all(math.isfinite(v) for v in extra.values()):
-            return d
-        return Decision(d.command, {**d.info, **extra})
+        return Decision(d.command, {**d.info, **{f"tune_{f}": float(v) for f, v in changes.items()}})
