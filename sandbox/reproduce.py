@@ -157,9 +157,7 @@ class ReplayedDeadlines(SafetyLayer):
         self._tick += 1
         return super().filter(obs, cmd, info)
 
-    def _judge_decision(
-        self, obs: Observation, loop: Any, events: list[Event]
-    ) -> dict[str, str]:
+    def _judge_decision(self, obs: Observation, loop: Any, events: list[Event]) -> dict[str, str]:
         untimed = {**loop, "plan_ms": None, "decision": {}}
         faults = super()._judge_decision(obs, untimed, events)
         cause = self.overruns.get(self._tick)

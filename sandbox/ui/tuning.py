@@ -221,4 +221,5 @@ class TunedAgent:
         d = self.inner.act(obs)
         if not changes:
             return d
-        return Decision(d.command, {**d.info, **{f"tune_{f}": float(v) for f, v in changes.items()}})
+        tuned = {f"tune_{f}": float(v) for f, v in changes.items()}
+        return Decision(d.command, {**d.info, **tuned})
