@@ -162,6 +162,15 @@ class EpisodeRunner:
         if self.recorder is not None:
             self.recorder.open(self.meta)
 
+    def preview(self) -> Tick | None:
+        """The state the next `step()` starts from, as a tick that is not recorded (what the
+        app draws while a trial waits for its person); None before `reset()`."""
+        if self._obs is None:
+            return None
+        truth = self._info.get("truth", {})
+        obs = self._obs
+        return Tick(self._i, obs.t, obs, STOP, HumanCommand(), False, {}, truth, (), None)
+
     def _decide(self, obs: Observation, events: list[Event]) -> Decision:
         t0 = time.perf_counter()
         try:

@@ -1,11 +1,15 @@
 """The interactive sandbox: a window, the one event pump, the HUD and the trial lifecycle.
 
 Each frame: pump the events through `InputHub` (and the camera's mouse handling), call
-`runner.step()` (once per frame at 60 Hz; less in slow motion; not while paused), draw, flip,
-`clock.tick(fps)`. The runner is the same `EpisodeRunner` headless runs use, built by
-`sandbox.trial.build_trial`, so every trial is recorded the same way; the app has no control
-loop of its own and pacing is its only use of the wall clock. What reaches the display each
-frame, the frame times and screenshots are `sandbox.ui.frames`.
+`runner.step()` (once per frame at 60 Hz; less in slow motion; not while paused, while the help
+is open or while the trial waits for its person), draw, flip, `clock.tick(fps)`. A trial with
+the keyboard or a pad walking the person, and every page of the tour, waits at its start
+(nothing simulated, nothing recorded) until the person's first move or Space; the state
+(waiting, running, paused, finished and why) is always on screen. The runner is the same
+`EpisodeRunner` headless runs use, built by `sandbox.trial.build_trial`, so every trial is
+recorded the same way; the app has no control loop of its own and pacing is its only use of
+the wall clock. What reaches the display each frame, the frame times and screenshots are
+`sandbox.ui.frames`.
 """
 
 from __future__ import annotations
@@ -29,8 +33,16 @@ from sandbox.ui.frames import (
     frame_stats,
     save_png,
 )
-from sandbox.ui.hud import draw_banner, draw_caption, draw_help, draw_notices, draw_panel
-from sandbox.ui.live import LiveTrial
+from sandbox.ui.hud import (
+    draw_banner,
+    draw_caption,
+    draw_help,
+    draw_notices,
+    draw_panel,
+    draw_start_card,
+    draw_strip,
+)
+from sandbox.ui.live import LiveTrial, event_text, start_card
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import THEME, Fonts
 from sandbox.ui.tour import Page, Tour
@@ -49,6 +61,7 @@ __all__ = [
 ]
 
 SPEEDS = (1.0, 0.5, 0.25)
+PLAY_AGAIN = "R: again   N: next start   C: next controller"
 NOTICE_FRAMES = 180
 CAPTION_H = 190  # px under the world view for the tour's captions
 
@@ -96,7 +109,7 @@ class App:
         self.pacer = FramePacer(options.fps, pace=options.pace)
         self.frame_no = 0
         self.paused, self.step_once, self.help, self.quit = False, False, False, False
-        self.speed_i, self._acc, self._done_frames = 0, 0.0, 0
+        self.speed_i, self._acc = 0, 0.0
         self.times = FrameTimes()
         self.times.period_ms = self.pacer.period_ms
         self.presenter = Presenter()
@@ -137,10 +150,43 @@ class App:
     def start_trial(
         self, robot: str | None = None, start: str | None = None, human: str | None = None
     ) -> None:
-        """End the current trial (recorded as aborted) and start a new one."""
-        self.live.begin(robot, start, human)
-        self._done_frames, self._acc = 0, 0.0
+        """End the current trial (recorded as aborted) and start a new one, waiting for its
+        person (an interactive one, or any on a page of the tour)."""
+        self.live.begin(robot, start, human, wait=True if self.touring else None)
+        self._new_trial()
+
+    def _new_trial(self) -> None:
+        """A new trial starts unpaused, at the page's speed, from its first tick."""
+        self.paused, self.step_once = False, False
+        self._acc = 0.0
         self.presenter.invalidate(self.frame_no)
+
+    @property
+    def touring(self) -> bool:
+        """True while a page of the tour is showing."""
+        return self.tour is not None and not self.tour.finished
+
+    def state(self) -> str:
+        """What the trial is doing, for the panel: waiting, running, paused, finished."""
+        live = self.live
+        if live.runner is None:
+            return "no trial"
+        o = live.runner.outcome
+        if o is not None:
+            return f"finished: goal in {o.t:.1f} s" if o.success else f"finished: {o.kind}"
+        if live.waiting:
+            return "waiting: walk or press Space" if live.interactive else "ready: Space runs"
+        if self.help:
+            return "paused while the help is open"
+        return "paused" if self.paused else "running"
+
+    def _moved(self) -> bool:
+        """True when the person (or the teleoperating second person) asks to move."""
+        c = self.hub.human_command()
+        if self.live.interactive and (c.vx != 0.0 or c.vy != 0.0):
+            return True
+        r = self.hub.robot_command()
+        return self.live.robot.startswith("teleop") and (r.v != 0.0 or r.omega != 0.0)
 
     # --- actions ------------------------------------------------------------------------
     def notify(self, text: str) -> None:
@@ -159,18 +205,22 @@ class App:
         elif action == inp.HELP:
             self.help = not self.help
         elif action == inp.PAUSE:
-            self.paused = not self.paused
+            if self.live.waiting:
+                self.live.go()
+            else:
+                self.paused = not self.paused
         elif action == inp.STEP:
+            self.live.go()
             self.paused, self.step_once = True, True
         elif action == inp.RESET:
             self.start_trial()
         elif action == inp.NEXT_START:
             self.notify(self.live.next_start())
-            self._done_frames, self._acc = 0, 0.0
+            self._new_trial()
         elif action in (inp.NEXT_ROBOT, inp.PREV_ROBOT):
             for note in self.live.next_robot(1 if action == inp.NEXT_ROBOT else -1):
                 self.notify(note)
-            self._done_frames, self._acc = 0, 0.0
+            self._new_trial()
         elif action == inp.SLOWMO:
             self.speed_i = (self.speed_i + 1) % len(SPEEDS)
         elif ov.apply(action, 2 ** len(self.scene.obstacles)):
@@ -202,7 +252,6 @@ class App:
         ov = self.overlays
         ov.belief, ov.planner, ov.model = page.belief, page.planner, page.model
         self.speed_i = SPEEDS.index(page.slowmo) if page.slowmo in SPEEDS else 0
-        self.paused = False
         self.start_trial(robot=page.robot, start=page.start, human=page.human)
 
     def save_screenshot(self, path: str | None = None) -> str:
@@ -255,21 +304,29 @@ class App:
         runner = self.live.runner
         if runner is None:
             return
-        if runner.done:
-            self._done_frames += 1
-            page = self.tour.page if self.tour is not None and not self.tour.finished else None
-            if page is not None and page.loop and self._done_frames > 2 * self.opts.fps:
-                self.start_trial()
+        if runner.done or self.help:
             return
+        if self.live.waiting:
+            if not self._moved():
+                return
+            self.live.go()
         if self.paused:
             if self.step_once:
                 self.live.advance()
+                self._explain_events()
             self.step_once = False
             return
         self._acc += SPEEDS[self.speed_i] * runner.driver.tick_hz / self.opts.fps
         while self._acc >= 1.0 - 1e-9 and not runner.done:
             self._acc -= 1.0
             self.live.advance()
+        self._explain_events()
+
+    def _explain_events(self) -> None:
+        """The safety, geofence and wrist events of the ticks just taken, as notices."""
+        for e in self.live.events:
+            self.notify(event_text(e))
+        self.live.events.clear()
 
     def draw(self, panel: bool = True) -> None:
         """Draw the world, the panel (unless `panel` is False) and whatever sits on top."""
@@ -278,16 +335,18 @@ class App:
         self.world.draw(self.screen, view, live.tick)
         info = live.tick.info if live.tick is not None else {}
         if panel:
-            hud = live.hud_state(self.paused, SPEEDS[self.speed_i], self.times.recent_median())
+            hud = live.hud_state(self.state(), SPEEDS[self.speed_i], self.times.recent_median())
             draw_panel(
                 self.screen, self.panel_rect, self.fonts, hud, info, live.trace, self.overlays
             )
-        if live.runner is not None and live.runner.outcome is not None:
-            hint = "R: again   N: next start   C: next controller"
-            draw_banner(self.screen, self.world_rect, self.fonts, live.runner.outcome, hint)
-        if self.tour is not None and not self.tour.finished:
+        self._draw_state()
+        if self.touring:
+            assert self.tour is not None
             p = self.tour.page
-            foot = "Enter: next page   Page Up: back   H: keys   Esc: quit"
+            foot = (
+                "Space: run / pause   .: step   Z: slow motion   R: restart the page   "
+                "Enter: next page   Page Up: back   H: keys"
+            )
             self.screen.fill(THEME.background, self.caption_rect)
             draw_caption(self.screen, self.caption_rect, self.fonts, p.title, p.body, foot)
         self.notices = [(t, end) for t, end in self.notices if end > self.frame_no]
@@ -295,6 +354,22 @@ class App:
         if self.help:
             rows = [(b.label, b.help) for b in self.hub.bindings] + list(inp.MOVE_HELP)
             draw_help(self.screen, self.fonts, rows)
+
+    def _draw_state(self) -> None:
+        """The start card of a waiting trial, the paused strip, or the outcome banner."""
+        live, area = self.live, self.world_rect
+        outcome = live.runner.outcome if live.runner is not None else None
+        if outcome is not None:
+            hint = "R: restart the page   Enter: next page" if self.touring else PLAY_AGAIN
+            detail = None if outcome.success else live.explain_outcome()
+            draw_banner(self.screen, area, self.fonts, outcome, hint, detail=detail)
+        elif live.waiting and self.touring:
+            draw_strip(self.screen, area, self.fonts, "Space: run this page   .: one step")
+        elif live.waiting:
+            title, lines = start_card(live, self.scene)
+            draw_start_card(self.screen, area, self.fonts, title, lines)
+        elif self.paused or self.help:
+            draw_strip(self.screen, area, self.fonts, "Paused   Space: resume   .: one step")
 
     # --- the loop -----------------------------------------------------------------------
     def run(self) -> int:

@@ -126,7 +126,8 @@ class NotResimulable(RecordingError):
 def why_not(meta: dict[str, Any]) -> str | None:
     """Why the recording of `meta` cannot be re-simulated (one line), or None when it can."""
     kind = meta.get("kind")
-    driver = meta.get("driver") if isinstance(meta.get("driver"), dict) else {}
+    driver = meta.get("driver")
+    driver = driver if isinstance(driver, dict) else {}
     if kind == "bag":
         return "imported from a ROS 2 bag: no seed, robot configuration or person's commands"
     if kind == "robot" and driver.get("kind") != "fake":

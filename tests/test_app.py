@@ -53,6 +53,14 @@ def frames(app: App, n: int) -> None:
         assert app.frame()
 
 
+def start(app: App) -> None:
+    """Space: the waiting trial starts."""
+    assert app.live.waiting
+    press(pygame.K_SPACE)
+    frames(app, 1)
+    assert not app.live.waiting
+
+
 def human_xy(app: App) -> np.ndarray:
     assert app.live.tick is not None
     return np.array(app.live.tick.obs.tf_map_human[:2])
@@ -88,9 +96,12 @@ def test_the_person_walks_with_the_keys(app_factory) -> None:  # type: ignore[no
 
 def test_controller_switch_starts_a_new_recorded_trial(app_factory, tmp_path) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="straight")
+    start(app)
     frames(app, 5)
     assert app.live.cycle[:3] == ["straight", "icmpc", "vanilla"]
     press(pygame.K_c)
+    frames(app, 1)
+    start(app)
     frames(app, 5)
     assert app.live.robot == "icmpc" and app.live.trial_no == 2
     assert app.live.tick is not None and "posterior" in app.live.tick.info
@@ -107,6 +118,7 @@ def test_controller_switch_starts_a_new_recorded_trial(app_factory, tmp_path) ->
 
 def test_pause_single_step_and_slow_motion(app_factory) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="stop")
+    start(app)
     frames(app, 3)
     press(pygame.K_SPACE)
     frames(app, 1)
@@ -126,18 +138,28 @@ def test_pause_single_step_and_slow_motion(app_factory) -> None:  # type: ignore
 
 def test_reset_and_next_start(app_factory, tmp_path) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="stop")
+    start(app)
     frames(app, 10)
+    press(pygame.K_SPACE)  # paused
+    frames(app, 1)
     press(pygame.K_n)
     frames(app, 1)
-    assert app.live.start == "behind" and app.live.trial_no == 2 and app.live.tick.i <= 1
+    assert app.live.start == "behind" and app.live.trial_no == 2 and app.live.tick.i == 0
+    assert app.live.waiting and not app.paused and app.state().startswith("waiting")
+    start(app)
+    press(pygame.K_SPACE)  # paused again: R clears it
+    frames(app, 1)
     press(pygame.K_r)
     frames(app, 1)
-    assert app.live.start == "behind" and app.live.trial_no == 3
-    assert len(run_dirs(tmp_path)) == 3
+    assert app.live.start == "behind" and app.live.trial_no == 3 and not app.paused
+    frames(app, 30)  # nobody moves: the trial waits, nothing simulated, nothing recorded
+    assert app.live.waiting and app.live.tick.i == 0
+    assert len(run_dirs(tmp_path)) == 2
 
 
 def test_each_overlay_draws_where_it_should(app_factory) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="icmpc", overlays=Overlays(False, False, None, False))
+    start(app)
     frames(app, 8)
     app.paused = True
     cam, info = app.world.camera, app.live.tick.info
@@ -221,6 +243,7 @@ def test_teleop_drives_the_robot_with_ijkl(app_factory) -> None:  # type: ignore
 
 def test_live_tuning_changes_the_planner_and_is_recorded(app_factory, tmp_path) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="icmpc")
+    start(app)
     frames(app, 2)
     press(pygame.K_EQUALS)  # w_ent + 0.25
     press(pygame.K_t)
@@ -232,6 +255,8 @@ def test_live_tuning_changes_the_planner_and_is_recorded(app_factory, tmp_path) 
     assert cfg.w_ent == pytest.approx(1.25) and cfg.samples == 50
     assert app.live.agent.inner.mppi.K == 50
     press(pygame.K_r)  # the tuning carries over to the next trial
+    frames(app, 1)
+    start(app)
     frames(app, 2)
     assert app.live.agent.config.w_ent == pytest.approx(1.25)
     app.close()
@@ -255,6 +280,7 @@ def test_vanilla_keeps_its_entropy_weight_at_zero(app_factory) -> None:  # type:
 
 def test_the_outcome_appears_and_is_logged(app_factory) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="stop", max_time=0.25)
+    start(app)
     frames(app, 20)
     assert app.live.runner.done and app.live.runner.outcome.kind == "timeout"
     assert app.live.trials and "timeout" in app.live.trials[-1][0] and not app.live.trials[-1][1]
@@ -284,7 +310,7 @@ def test_play_screenshot_is_not_blank(tmp_path: Path) -> None:
     assert code == 0 and shot.exists()
     img = pygame.surfarray.array3d(pygame.image.load(str(shot))).reshape(-1, 3)
     assert len(np.unique(img, axis=0)) > 50 and img.std() > 20
-    assert len(run_dirs(tmp_path / "rec")) == 1
+    assert not (tmp_path / "rec").exists()  # nobody moved: the trial waited, unrecorded
 
 
 def test_bad_start_is_a_one_line_error(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]

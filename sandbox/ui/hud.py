@@ -32,6 +32,7 @@ class HudState:
     trials: list[tuple[str, bool]] = field(default_factory=list)  # text, success
     notices: list[str] = field(default_factory=list)
     frame_ms: float | None = None
+    side_hint: str = ""  # where the team's LEFT is on screen
 
 
 class EntropyTrace:
@@ -87,12 +88,20 @@ class Column:
         self.y += 6
         self.text(s, self.fonts.normal, self.theme.text_dim, 4)
 
-    def bar(self, label: str, value: float, colour: Colour, right: str, vmax: float = 1.0) -> None:
-        """A labelled horizontal bar, `value` of `vmax`."""
+    def bar(
+        self,
+        label: str,
+        value: float,
+        colour: Colour,
+        right: str,
+        vmax: float = 1.0,
+        right_w: int = 64,
+    ) -> None:
+        """A labelled horizontal bar, `value` of `vmax`, with `right` in `right_w` px after it."""
         lab = self.fonts.render(self.fonts.small, label, self.theme.text)
         txt = self.fonts.render(self.fonts.small, right, self.theme.text)
         lw = 92
-        bw = self.w - lw - 64
+        bw = self.w - lw - right_w
         self.surf.blit(lab, (self.x, self.y + 1))
         box = pygame.Rect(self.x + lw, self.y, bw, 16)
         pygame.draw.rect(self.surf, lerp(colour, (255, 255, 255), 0.8), box, border_radius=4)
@@ -135,7 +144,7 @@ def draw_panel(
     if "error" in info:
         col.text(f"controller error: {str(info['error'])[:40]}", fonts.small, theme.bad)
     if overlays.belief:
-        _belief(col, info, trace)
+        _belief(col, info, trace, hud.side_hint)
     if overlays.planner:
         _planner(col, info)
     if overlays.tuning and hud.tuning:
@@ -154,7 +163,7 @@ def draw_panel(
     surf.blit(img, (rect.x + 16, rect.bottom - img.get_height() - 10))
 
 
-def _belief(col: Column, info: Mapping[str, Any], trace: EntropyTrace) -> None:
+def _belief(col: Column, info: Mapping[str, Any], trace: EntropyTrace, side_hint: str) -> None:
     th = col.theme
     post = _floats(info.get("posterior"))
     if not post:
@@ -164,6 +173,8 @@ def _belief(col: Column, info: Mapping[str, Any], trace: EntropyTrace) -> None:
     labels = list(info.get("strategies") or [f"S{i}" for i in range(len(post))])
     n = len(post)
     col.heading("Belief: which side will the team pass?")
+    if side_hint:
+        col.text(side_hint, col.fonts.small, th.text_dim)
     for i, p in enumerate(post):
         name = str(labels[i]) if i < len(labels) else f"S{i}"
         short = ",".join(part[:1] for part in name.split(",")) if "," in name else name
@@ -172,27 +183,48 @@ def _belief(col: Column, info: Mapping[str, Any], trace: EntropyTrace) -> None:
     wind = _floats(info.get("winding"))
     wtxt = "  ".join(f"{w:+.2f}" for w in wind)
     col.text(f"entropy {h:.2f} bits   winding {wtxt}", col.fonts.small, th.text)
-    _trace(col, trace, max(np.log2(max(n, 2)), 1.0))
+    draw_trace(col, [(trace, th.text, "")], max(np.log2(max(n, 2)), 1.0))
 
 
-def _trace(col: Column, trace: EntropyTrace, hmax: float) -> None:
+def bits(h: float) -> str:
+    """`h` bits as text: "1 bit", "2 bits"."""
+    return f"{h:g} bit" + ("" if h == 1 else "s")
+
+
+def draw_trace(
+    col: Column, traces: Sequence[tuple[EntropyTrace, Colour, str]], hmax: float
+) -> None:
+    """The entropy plot: its label above it, then each trace (colour, name for the key) on one
+    axis from 0 (bottom) to `hmax` bits (top) over the last `TRACE_SECONDS`, now at the right."""
     th = col.theme
+    col.text(
+        f"entropy over the last {TRACE_SECONDS:g} s (bottom 0, top {bits(hmax)})",
+        col.fonts.small,
+        th.text_dim,
+    )
     box = pygame.Rect(col.x, col.y + 2, col.w, 64)
     pygame.draw.rect(col.surf, (255, 255, 255), box)
     pygame.draw.rect(col.surf, th.panel_edge, box, 1)
-    for frac in (0.5,):
-        yy = box.bottom - frac * box.h
-        pygame.draw.line(col.surf, th.grid, (box.x, yy), (box.right, yy))
-    if len(trace.t) > 1:
-        t = np.asarray(trace.t)
-        h = np.asarray(trace.h)
-        x = box.right - (t[-1] - t) / 20.0 * box.w
-        y = box.bottom - 2 - np.clip(h / hmax, 0, 1) * (box.h - 4)
-        pts = np.stack([x, y], axis=-1)
-        draw.polyline(col.surf, th.text, pts, 2)
-    lab = col.fonts.render(col.fonts.small, f"entropy, last 20 s (0..{hmax:g} bits)", th.text_dim)
-    col.surf.blit(lab, (box.x + 4, box.y + 3))
+    yy = box.bottom - 0.5 * box.h
+    pygame.draw.line(col.surf, th.grid, (box.x, yy), (box.right, yy))
+    t_now = max((tr.t[-1] for tr, _, _ in traces if tr.t), default=0.0)
+    for trace, colour, _ in traces:
+        if len(trace.t) > 1:
+            t = np.asarray(trace.t)
+            h = np.asarray(trace.h)
+            x = box.right - (t_now - t) / TRACE_SECONDS * box.w
+            y = box.bottom - 2 - np.clip(h / hmax, 0, 1) * (box.h - 4)
+            draw.polyline(col.surf, colour, np.stack([x, y], axis=-1), 2)
     col.y = box.bottom + 4
+    names = [(name, colour) for _, colour, name in traces if name]
+    if names:
+        lx = col.x
+        for name, colour in names:
+            pygame.draw.line(col.surf, colour, (lx, col.y + 8), (lx + 18, col.y + 8), 3)
+            img = col.fonts.render(col.fonts.small, name, th.text)
+            col.surf.blit(img, (lx + 24, col.y + 1))
+            lx += img.get_width() + 44
+        col.y += 20
 
 
 def _planner(col: Column, info: Mapping[str, Any]) -> None:
@@ -202,13 +234,17 @@ def _planner(col: Column, info: Mapping[str, Any]) -> None:
     if all(v is None for _, v in terms) and ms is None:
         return
     col.heading("Planner: cost of the chosen plan")
-    vals = [float(v) for _, v in terms if v is not None]
-    vmax = max(vals + [1e-9])
+    vals = [max(float(v), 0.0) for _, v in terms if v is not None]
+    total = sum(vals)
+    if vals:
+        col.text(f"bars: each term's share of the total {total:.2f}", col.fonts.small, th.text_dim)
     names = {"cost_obs": "obstacle", "cost_ent": "entropy", "cost_goal": "goal"}
     colours = {"cost_obs": th.obstacle, "cost_ent": th.left, "cost_goal": th.goal}
     for k, v in terms:
         if v is not None:
-            col.bar(names[k], float(v), colours[k], f"{float(v):6.2f}", vmax)
+            share = max(float(v), 0.0) / total if total > 0 else 0.0
+            right = f"{100 * share:3.0f}%  {float(v):.2f}"
+            col.bar(names[k], share, colours[k], right, right_w=104)
     extra = []
     if ms is not None:
         extra.append(f"plan {float(ms):.1f} ms")
@@ -248,24 +284,68 @@ def draw_banner(
     outcome: Outcome,
     hint: str,
     theme: Theme = THEME,
+    *,
+    detail: str | None = None,
 ) -> pygame.Rect:
-    """The outcome of a trial across the top of the world view."""
+    """The outcome of a trial across the top of the world view: the headline, `detail` (a
+    failure's cause; default `outcome.cause`) wrapped to the view, and the `hint` of keys."""
     ok = outcome.success
     head = f"Goal reached in {outcome.t:.1f} s" if ok else f"{outcome.kind.replace('_', ' ')}"
-    big = fonts.render(fonts.huge, head, (255, 255, 255))
-    sub = fonts.render(fonts.normal, outcome.cause if not ok else hint, (255, 255, 255))
-    hint_img = fonts.render(fonts.small, hint, (255, 255, 255)) if not ok else None
-    w = max(big.get_width(), sub.get_width(), hint_img.get_width() if hint_img else 0) + 48
-    h = big.get_height() + sub.get_height() + (hint_img.get_height() + 4 if hint_img else 0) + 28
+    white = (255, 255, 255)
+    big = fonts.render(fonts.huge, head, white)
+    width = area.w - 68
+    text = hint if ok else (detail or outcome.cause)
+    subs = [fonts.render(fonts.normal, line, white) for line in wrap(fonts.normal, text, width)]
+    hint_img = fonts.render(fonts.small, hint, white) if not ok else None
+    imgs = [big, *subs] + ([hint_img] if hint_img is not None else [])
+    w = max(img.get_width() for img in imgs) + 48
+    h = sum(img.get_height() + 2 for img in imgs) + 28
     rect = pygame.Rect(0, 0, min(w, area.w - 20), h)
     rect.midtop = (area.centerx, area.y + 16)
     colour = theme.good if ok else theme.bad
     draw.rounded_panel(surf, rect, (*colour, 235), None, 14)
-    surf.blit(big, (rect.centerx - big.get_width() // 2, rect.y + 10))
-    y = rect.y + 12 + big.get_height()
-    surf.blit(sub, (rect.centerx - sub.get_width() // 2, y))
-    if hint_img is not None:
-        surf.blit(hint_img, (rect.centerx - hint_img.get_width() // 2, y + sub.get_height() + 4))
+    y = rect.y + 10
+    for img in imgs:
+        surf.blit(img, (rect.centerx - img.get_width() // 2, y))
+        y += img.get_height() + 2
+    return rect
+
+
+def draw_strip(
+    surf: pygame.Surface, area: pygame.Rect, fonts: Fonts, text: str, theme: Theme = THEME
+) -> pygame.Rect:
+    """A one-line state strip (paused, ready) across the top of the world view."""
+    img = fonts.render(fonts.large, text, theme.text)
+    rect = pygame.Rect(0, 0, img.get_width() + 40, img.get_height() + 16)
+    rect.midtop = (area.centerx, area.y + 14)
+    draw.rounded_panel(surf, rect, (255, 255, 255, 235), theme.panel_edge, 12)
+    surf.blit(img, (rect.x + 20, rect.y + 8))
+    return rect
+
+
+def draw_start_card(
+    surf: pygame.Surface,
+    area: pygame.Rect,
+    fonts: Fonts,
+    title: str,
+    lines: Sequence[str],
+    theme: Theme = THEME,
+) -> pygame.Rect:
+    """The start screen of a trial waiting for its person, in the upper part of the world
+    view (the team stays visible below it)."""
+    w = min(area.w - 40, 760)
+    body = [row for line in lines for row in wrap(fonts.normal, line, w - 48) + [""]][:-1]
+    lh = fonts.normal.get_linesize()
+    h = 28 + fonts.large.get_linesize() + lh * len(body) + 8
+    rect = pygame.Rect(0, 0, w, h)
+    rect.midtop = (area.centerx, area.y + 14)
+    draw.rounded_panel(surf, rect, (255, 255, 255, 242), theme.panel_edge, 14)
+    surf.blit(fonts.render(fonts.large, title, theme.text), (rect.x + 24, rect.y + 14))
+    y = rect.y + 20 + fonts.large.get_linesize()
+    for row in body:
+        if row:
+            surf.blit(fonts.render(fonts.normal, row, theme.text), (rect.x + 24, y))
+        y += lh if row else lh // 2
     return rect
 
 

@@ -82,6 +82,23 @@ def strategy_colour(i: int, n: int, theme: Theme = THEME) -> Colour:
     return STRATEGY_COLOURS[i % len(STRATEGY_COLOURS)]
 
 
+SIDE_NAMES = ("LEFT", "RIGHT")
+OPPOSITE = {"right": "left", "left": "right", "up": "down", "down": "up"}
+
+
+def left_on_screen(scene: Scene) -> str | None:
+    """Where the team's LEFT of the first obstacle is on screen ("right", "left", "up",
+    "down"): LEFT is the left side facing the goal from the obstacle, and the screen shows
+    map +x to the right and +y up. None without obstacles."""
+    if not scene.obstacles:
+        return None
+    d = np.asarray(scene.goal, float) - np.asarray(scene.obstacles[0].centre, float)
+    lx, ly = -d[1], d[0]  # R(+pi/2) of the direction to the goal
+    if abs(lx) >= abs(ly):
+        return "right" if lx > 0 else "left"
+    return "up" if ly > 0 else "down"
+
+
 def side_marginals(posterior: Sequence[float], m: int) -> np.ndarray:
     """P(RIGHT of obstacle i) `(m,)` from a posterior over the 2^m strategies."""
     p = np.asarray(posterior, dtype=float).reshape(-1)
@@ -220,9 +237,9 @@ class WorldRenderer:
                 info = tick.info
                 if ov.planner:
                     self._draw_planner(surf, cam, tick, info, view.plan_dt)
-                self._draw_team(surf, cam, scene, tick)
-                if ov.belief:
+                if ov.belief:  # under the team: the bodies stay visible when they pass
                     self._draw_belief(surf, cam, scene, info)
+                self._draw_team(surf, cam, scene, tick)
         finally:
             surf.set_clip(clip)
 
@@ -351,9 +368,11 @@ class WorldRenderer:
                 draw.disc(surf, lerp(col, self.theme.floor, 0.55), cam.px(*c), cam.length(0.16))
                 draw.disc(surf, col, cam.px(*c), r)
                 a = cam.px(*(c - n * 0.12))
-                b = cam.px(*(c + n * 0.12))
+                b = cam.px(*(c + n * 0.12))  # toward the goal: LEFT is on its left
                 draw.arrow(surf, self.theme.floor if p > 0.6 else col, a, b, 2, 7)
-                label = self.fonts.render(self.fonts.small, f"{100 * p:.0f}%", self.theme.text)
+                name = SIDE_NAMES[side] if m == 1 else f"{SIDE_NAMES[side]} {i + 1}"
+                text = f"{name} {100 * p:.0f}%"
+                label = self.fonts.render(self.fonts.small, text, self.theme.text)
                 lp = cam.px(*(c + n * 0.27))  # under the marker, toward the goal
                 surf.blit(label, (lp[0] - label.get_width() / 2, lp[1] - label.get_height() / 2))
 

@@ -17,7 +17,9 @@ class Page:
         robot, human, start: the trial the page runs (human "keyboard" = the viewer).
         belief, planner: overlays on; model: strategy index of the model overlay, or None.
         slowmo: playback speed (1 = real time).
-        loop: restart the trial when it ends.
+
+    Each page's trial waits at its start until Space (or, on the last page, the viewer's first
+    move), runs once and stays at its end: the teacher controls time (Space, `.`, Z, R).
     """
 
     title: str
@@ -29,7 +31,6 @@ class Page:
     planner: bool = False
     model: int | None = None
     slowmo: float = 1.0
-    loop: bool = True
 
 
 PAGES: tuple[Page, ...] = (
@@ -98,7 +99,6 @@ PAGES: tuple[Page, ...] = (
         robot="icmpc",
         human="keyboard",
         planner=True,
-        loop=False,
     ),
 )
 
