@@ -367,7 +367,11 @@ class App:
             draw_strip(self.screen, area, self.fonts, "Space: run this page   .: one step")
         elif live.waiting:
             title, lines = start_card(live, self.scene)
-            draw_start_card(self.screen, area, self.fonts, title, lines)
+            top = True
+            if live.tick is not None and self.world.camera is not None:
+                _, y = self.world.camera.px(*live.tick.obs.tf_map_robot[:2])
+                top = y > area.centery  # the card goes where the team is not
+            draw_start_card(self.screen, area, self.fonts, title, lines, top=top)
         elif self.paused or self.help:
             draw_strip(self.screen, area, self.fonts, "Paused   Space: resume   .: one step")
 

@@ -26,7 +26,8 @@ class HudState:
 
     title: str = ""
     subtitle: str = ""
-    status: str = ""
+    state: str = ""  # waiting, running, paused, finished and why
+    status: str = ""  # time, speed, pull
     person: str = ""
     tuning: list[tuple[str, str, bool]] = field(default_factory=list)  # name, value, selected
     trials: list[tuple[str, bool]] = field(default_factory=list)  # text, success
@@ -139,7 +140,8 @@ def draw_panel(
     col = Column(surf, rect, fonts, theme)
     col.text(hud.title, fonts.large, theme.text, 0)
     col.text(hud.subtitle, fonts.small, theme.text_dim)
-    col.text(hud.status, fonts.normal, theme.text)
+    col.text(hud.state, fonts.normal, theme.text, 0)
+    col.text(hud.status, fonts.small, theme.text)
     col.text(f"person: {hud.person}", fonts.small, theme.text_dim)
     if "error" in info:
         col.text(f"controller error: {str(info['error'])[:40]}", fonts.small, theme.bad)
@@ -168,7 +170,8 @@ def _belief(col: Column, info: Mapping[str, Any], trace: EntropyTrace, side_hint
     post = _floats(info.get("posterior"))
     if not post:
         col.heading("Belief")
-        col.text("(this controller has no belief)", col.fonts.small, th.text_dim)
+        what = "no plan yet" if not info else "this controller has no belief"
+        col.text(f"({what})", col.fonts.small, th.text_dim)
         return
     labels = list(info.get("strategies") or [f"S{i}" for i in range(len(post))])
     n = len(post)
@@ -330,15 +333,20 @@ def draw_start_card(
     title: str,
     lines: Sequence[str],
     theme: Theme = THEME,
+    *,
+    top: bool = True,
 ) -> pygame.Rect:
-    """The start screen of a trial waiting for its person, in the upper part of the world
-    view (the team stays visible below it)."""
+    """The start screen of a trial waiting for its person, along the top (or, `top` False,
+    the bottom) of the world view: the side the team is not on, so it stays visible."""
     w = min(area.w - 40, 760)
     body = [row for line in lines for row in wrap(fonts.normal, line, w - 48) + [""]][:-1]
     lh = fonts.normal.get_linesize()
-    h = 28 + fonts.large.get_linesize() + lh * len(body) + 8
+    h = 30 + fonts.large.get_linesize() + sum(lh if row else lh // 2 for row in body)
     rect = pygame.Rect(0, 0, w, h)
-    rect.midtop = (area.centerx, area.y + 14)
+    if top:
+        rect.midtop = (area.centerx, area.y + 14)
+    else:
+        rect.midbottom = (area.centerx, area.bottom - 14)
     draw.rounded_panel(surf, rect, (255, 255, 255, 242), theme.panel_edge, 14)
     surf.blit(fonts.render(fonts.large, title, theme.text), (rect.x + 24, rect.y + 14))
     y = rect.y + 20 + fonts.large.get_linesize()

@@ -213,13 +213,14 @@ class LiveTrial:
         and the trial log; `frame_ms` is the app's recent work per frame."""
         tick = self.tick
         t = tick.t if tick is not None else 0.0
-        status = f"{state}   t = {t:4.1f} s" + ("" if speed == 1 else f"   slow motion {speed:g}x")
+        status = f"t = {t:4.1f} s" + ("" if speed == 1 else f"   slow motion {speed:g}x")
         if tick is not None and "grasp_force" in tick.truth:
             f = np.asarray(tick.truth["grasp_force"], dtype=float)
             status += f"   pull {float(np.max(f)):3.0f} N"
         return HudState(
             title=TITLES.get(self.robot, self.robot),
             subtitle=f"{self.scene.name}, start {self.start}, trial {self.trial_no}",
+            state=state,
             status=status,
             person=self.hub.person_source if self.interactive else self.human,
             tuning=self.tuner.rows(self.agent),
@@ -265,5 +266,5 @@ def start_card(live: LiveTrial, scene: Scene) -> tuple[str, list[str]]:
             f"LEFT and RIGHT are the team's sides when facing the goal: here LEFT is screen-"
             f"{side}, RIGHT screen-{OPPOSITE[side]} (the arrows on the markers point to the goal)."
         )
-    lines.append("H: every key   1-4: what the robot thinks   C: controller   N: start   Esc: quit")
+    lines.append("H: every key · 1-4: what the robot thinks · C: controller · N: start · Esc: quit")
     return title, lines
