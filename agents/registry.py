@@ -37,6 +37,21 @@ HUMANS: dict[str, str] = {
 }
 
 
+# The spellings each name takes, for the lists and the "did you mean" of unknown names: "" is
+# the bare name, an upper-case word stands for a value (population:K). Names not listed take no
+# variant. A factory that learns a variant adds it here, one word.
+VARIANTS: dict[str, tuple[str, ...]] = {
+    "icmpc": ("", "paper"),
+    "vanilla": ("", "paper"),
+    "committed": ("left", "right", "random"),
+    "switcher": ("", "left", "right", "random"),
+    "hesitant": ("", "left", "right", "random", "SPEC"),
+    "population": ("", "K"),
+    "replay": ("RUN_DIR",),
+    "tracked": ("natnet://HOST",),
+}
+
+
 # Every settings section (`--set SECTION.KEY=VALUE`, `[SECTION]` of a --config file) and its
 # config class, "module:Class", imported only when checked. Nothing else lists sections: the
 # CLI, the study and pilot files and the checks read this table. A controller or a person with
@@ -82,25 +97,62 @@ def split_spec(spec: str) -> tuple[str, str | None]:
     return name.strip(), (variant if sep else None)
 
 
+def known_specs(table: Mapping[str, str]) -> list[str]:
+    """Every spelling of the names in `table` (`AGENTS` or `HUMANS`): `icmpc`, `icmpc:paper`,
+    ..., in name order."""
+    out: list[str] = []
+    for name in sorted(table):
+        for variant in VARIANTS.get(name, ("",)):
+            out.append(f"{name}:{variant}" if variant else name)
+    return out
+
+
+def _hint(spec: str, table: Mapping[str, str]) -> str:
+    """` (did you mean 'icmpc'?)` for a spec close to a known spelling (not a placeholder)."""
+    from scenes.toml_table import did_you_mean
+
+    choices = [c for c in known_specs(table) if not any(w.isupper() for w in c.split(":")[1:])]
+    return did_you_mean(spec, choices)
+
+
 def _resolve(table: dict[str, str], spec: str, what: str) -> Callable[..., Any]:
     name, _ = split_spec(spec)
     if name not in table:
         raise UnknownNameError(
-            f"unknown {what} {spec!r}; expected one of: {', '.join(sorted(table))}"
+            f"unknown {what} {spec!r}{_hint(spec, table)}; expected one of: "
+            f"{', '.join(known_specs(table))}"
         )
     return _load(table[name])
 
 
+def check_name(spec: str, what: str = "robot") -> None:
+    """Refuse a robot (`what` "robot") or person ("human") name that is not registered, with
+    the known spellings and the closest one; the variant is checked when the factory runs.
+
+    Raises:
+        UnknownNameError: the name is not registered.
+    """
+    _resolve(AGENTS if what == "robot" else HUMANS, spec, what)
+
+
+def _build(table: dict[str, str], spec: str, what: str, overrides: Overrides | None) -> Any:
+    factory = _resolve(table, spec, what)
+    try:
+        return factory(split_spec(spec)[1], overrides or {})
+    except UnknownNameError as exc:  # an unknown variant: add the closest spelling
+        text = str(exc)
+        hint = "" if "did you mean" in text else _hint(spec, table)
+        raise UnknownNameError(text + hint) from None
+
+
 def make_agent(spec: str, overrides: Overrides | None = None) -> Agent:
     """Build the robot controller named by `spec`."""
-    factory = _resolve(AGENTS, spec, "robot")
-    return factory(split_spec(spec)[1], overrides or {})
+    return _build(AGENTS, spec, "robot", overrides)  # type: ignore[no-any-return]
 
 
 def make_human(spec: str, overrides: Overrides | None = None) -> HumanInput:
     """Build the person named by `spec`."""
-    factory = _resolve(HUMANS, spec, "human")
-    return factory(split_spec(spec)[1], overrides or {})
+    return _build(HUMANS, spec, "human", overrides)  # type: ignore[no-any-return]
 
 
 def _load(target: str) -> Any:

@@ -15,6 +15,7 @@ from agents.config import load_config_file, merge_overrides, parse_set_options
 if TYPE_CHECKING:
     from agents.runner import EpisodeResult, EpisodeRunner
     from agents.spec import TrialSpec
+    from agents.types import Tick
 
 
 class UsageError(ValueError):
@@ -112,11 +113,13 @@ def spec_from_args(args: argparse.Namespace, **fields: Any) -> TrialSpec:
     return TrialSpec(**{**given, "overrides": overrides_from(args), **fields})
 
 
-def run_interruptible(runner: EpisodeRunner) -> EpisodeResult | None:
-    """`runner.run()`; on Ctrl-C (the trial recorded as aborted) say where its recording was
-    kept and return None (the command then exits with 130)."""
+def run_interruptible(
+    runner: EpisodeRunner, on_tick: Callable[[Tick], None] | None = None
+) -> EpisodeResult | None:
+    """`runner.run(on_tick)`; on Ctrl-C (the trial recorded as aborted) say where its
+    recording was kept and return None (the command then exits with 130)."""
     try:
-        return runner.run()
+        return runner.run(on_tick)
     except KeyboardInterrupt:
         path = getattr(runner.recorder, "path", None)
         print(f"aborted (Ctrl-C); recording kept: {path or 'none'}", file=sys.stderr)

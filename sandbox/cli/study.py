@@ -95,17 +95,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_names(robots: tuple[str, ...], human: str) -> None:
-    from agents.registry import AGENTS, HUMANS, UnknownNameError, split_spec
+    from agents.registry import check_name
 
     for r in robots:
-        if split_spec(r)[0] not in AGENTS:
-            raise UnknownNameError(
-                f"unknown robot {r!r}; expected one of: {', '.join(sorted(AGENTS))}"
-            )
-    if split_spec(human)[0] not in HUMANS:
-        raise UnknownNameError(
-            f"unknown human {human!r}; expected one of: {', '.join(sorted(HUMANS))}"
-        )
+        check_name(r, "robot")
+    check_name(human, "human")
 
 
 def _check_trial(cfg: StudyConfig) -> None:
