@@ -8,11 +8,13 @@ inside the workspace, clear of every obstacle and wall, and the stick must not s
 from __future__ import annotations
 
 import math
+from functools import partial
 from typing import Any
 
 import numpy as np
 
 from scenes.model import Scene, SceneError, Start
+from scenes.toml_table import Problems
 
 STICK_SAMPLE = 0.01  # m, spacing of the points that stand for the stick
 
@@ -36,7 +38,18 @@ def _xy(p: Any) -> str:
 
 
 def check_scene(scene: Scene) -> None:
-    """Raise `SceneError` for the first geometric problem of `scene` (see the module docstring)."""
+    """Raise `SceneError` for the geometric problems of `scene` (see the module docstring): the
+    first of the goal and the obstacles, and the first of each start, all in one error."""
+    found = Problems()
+    found.attempt(lambda: _check_fixtures(scene), None)
+    solids: list[tuple[str, Any]] = [(f"obstacles[{i}]", o) for i, o in enumerate(scene.obstacles)]
+    solids += [(f"walls[{i}]", w) for i, w in enumerate(scene.walls)]
+    for start in scene.starts:
+        found.attempt(partial(_check_start, scene, start, solids), None)
+    found.raise_any(SceneError)
+
+
+def _check_fixtures(scene: Scene) -> None:
     src, ws = scene.source or scene.name, scene.workspace
     if not ws.contains(*scene.goal):
         raise SceneError(src, "goal.xy", "a goal inside the workspace", list(scene.goal))
@@ -55,8 +68,6 @@ def check_scene(scene: Scene) -> None:
                 f"{key} clear of the goal disc (goal.radius {scene.goal_radius:g} m around goal.xy)"
             )
             raise SceneError(src, key, what, None, f"; it comes within {gap:.3g} m of goal.xy")
-    for start in scene.starts:
-        _check_start(scene, start, solids)
 
 
 def _check_start(scene: Scene, start: Start, solids: list[tuple[str, Any]]) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +30,7 @@ from scenes.model import (
     did_you_mean,
 )
 from scenes.robots import MODELS, StretchModel
-from scenes.toml_table import MISSING, Table, is_number, read_toml
+from scenes.toml_table import MISSING, Problems, Table, is_number, read_toml
 
 __all__ = [
     "SCENE_DIR",
@@ -63,7 +63,7 @@ OBSTACLE_KEYS = {
 }
 
 
-def _obstacle(source: str, raw: Any, path: str) -> Obstacle:
+def _obstacle(source: str, raw: Any, path: str, found: Problems | None = None) -> Obstacle:
     kinds = ", ".join(f'"{k}"' for k in OBSTACLE_KEYS)
     if not isinstance(raw, dict):
         raise SceneError(source, path, f"an obstacle table with kind = {kinds}", raw)
@@ -73,7 +73,8 @@ def _obstacle(source: str, raw: Any, path: str) -> Obstacle:
     if not isinstance(kind, str) or kind not in OBSTACLE_KEYS:
         hint = did_you_mean(kind, OBSTACLE_KEYS) if isinstance(kind, str) else ""
         raise SceneError(source, f"{path}.kind", f"one of {kinds}", kind, hint)
-    t = Table(source, raw, path, OBSTACLE_KEYS[kind], error=SceneError)
+    problems = found.errors if found is not None else None
+    t = Table(source, raw, path, OBSTACLE_KEYS[kind], error=SceneError, problems=problems)
     if kind == "box":
         centre = t.vector("centre", "[x, y]", unit="m")
         size = t.vector("size", "[width, height]", unit="m")
@@ -137,43 +138,79 @@ def parse_scene(data: Any, source: str, name: str) -> Scene:
         source: the file name used in error messages (and stored as `Scene.source`).
         name: the scene's name (usually the file's stem).
     Raises:
-        SceneError: the first problem found, naming `source`, the key path and what was expected.
+        SceneError: naming `source`, the key path and what was expected for every problem
+            found (one per line of its message, in `problems` one by one); the geometric
+            checks of `scenes.checks` run once the values themselves are right.
     """
-    top = Table(source, data, "", TOP_KEYS, error=SceneError)
-    ws = top.table("workspace", ("x", "y", "walls"))
+    found = Problems()
+    a = found.attempt
+    top = Table(source, data, "", TOP_KEYS, error=SceneError, problems=found.errors)
+    workspace = a(lambda: _workspace(top.table("workspace", ("x", "y", "walls"))), None)
+    goal = a(lambda: top.table("goal", ("xy", "radius")), None)
+    goal_xy = a(lambda: goal.vector("xy", "[x, y]", unit="m"), None) if goal else None
+    goal_r = 0.25
+    if goal is not None:
+        goal_r = a(lambda: goal.number("radius", 0.25, unit="m", low="positive"), 0.25)
+    stick = a(lambda: top.table("stick", ("length", "mass"), {}), None)
+    length, mass = 0.9144, 0.05
+    if stick is not None:
+        length = a(lambda: stick.number("length", 0.9144, unit="m", low="positive"), 0.9144)
+        mass = a(lambda: stick.number("mass", 0.05, unit="kg", low="positive"), 0.05)
+    robot = a(lambda: _robot(top.table("robot", ROBOT_KEYS, {}), found), None)
+    person = a(lambda: top.table("person", ("radius",), {}), None)
+    radius = PERSON_RADIUS
+    if person is not None:
+        radius = a(lambda: person.number("radius", PERSON_RADIUS, unit="m", low="positive"), radius)
+    obstacles: list[Obstacle] = []
+    raw: Any
+    for i, raw in enumerate(a(lambda: top.array("obstacles"), [])):
+        ob = a(partial(_obstacle, source, raw, f"obstacles[{i}]", found), None)
+        obstacles += [ob] if ob is not None else []
+    walls: list[Wall] = []
+    for i, raw in enumerate(a(lambda: top.array("walls"), [])):
+        wall = a(partial(_wall, source, raw, f"walls[{i}]", found), None)
+        walls += [wall] if wall is not None else []
+    starts: list[Start] = a(lambda: _starts(top), [])
+    description = a(lambda: top.text("description", ""), "")
+    found.raise_any(SceneError)
+    assert workspace is not None and goal_xy is not None and robot is not None
+    scene = Scene(
+        name=name,
+        description=description,
+        workspace=workspace,
+        obstacles=tuple(obstacles),
+        goal=goal_xy,
+        goal_radius=goal_r,
+        stick_length=length,
+        stick_mass=mass,
+        **robot,
+        person_radius=radius,
+        starts=tuple(starts),
+        walls=tuple(walls),
+        source=source,
+    )
+    check_scene(scene)
+    return scene
+
+
+def _workspace(ws: Table) -> Workspace:
     x = ws.vector("x", "[min, max]", unit="m")
     y = ws.vector("y", "[min, max]", unit="m")
     for key, (lo, hi) in (("x", x), ("y", y)):
         if not hi > lo:
             raise ws.fail(key, "[min, max] with min < max (m)", [lo, hi])
-    workspace = Workspace(x[0], x[1], y[0], y[1], ws.flag("walls", False))
-    goal = top.table("goal", ("xy", "radius"))
-    stick = top.table("stick", ("length", "mass"), {})
-    robot = _robot(top.table("robot", ROBOT_KEYS, {}))
-    person = top.table("person", ("radius",), {})
-    obstacles = top.array("obstacles")
-    walls = top.array("walls")
+    return Workspace(x[0], x[1], y[0], y[1], ws.flag("walls", False))
+
+
+def _starts(top: Table) -> list[Start]:
+    """Every `[starts.NAME]` table; all their problems at once."""
     starts = top.table("starts", None)
     if not starts.value:
         raise top.fail("starts", "at least one [starts.NAME] table (e.g. [starts.side])")
-    scene = Scene(
-        name=name,
-        description=top.text("description", ""),
-        workspace=workspace,
-        obstacles=tuple(_obstacle(source, o, f"obstacles[{i}]") for i, o in enumerate(obstacles)),
-        goal=goal.vector("xy", "[x, y]", unit="m"),
-        goal_radius=goal.number("radius", 0.25, unit="m", low="positive"),
-        stick_length=stick.number("length", 0.9144, unit="m", low="positive"),
-        stick_mass=stick.number("mass", 0.05, unit="kg", low="positive"),
-        **robot,
-        person_radius=person.number("radius", PERSON_RADIUS, unit="m", low="positive"),
-        starts=(),
-        walls=tuple(_wall(source, w, f"walls[{i}]") for i, w in enumerate(walls)),
-        source=source,
-    )
-    scene = replace(scene, starts=tuple(_start(starts, n) for n in starts.value))
-    check_scene(scene)
-    return scene
+    found = Problems()
+    out = [found.attempt(partial(_start, starts, n), None) for n in starts.value]
+    found.raise_any(SceneError)
+    return [s for s in out if s is not None]
 
 
 def _model(t: Table) -> StretchModel | None:
@@ -189,34 +226,26 @@ def _model(t: Table) -> StretchModel | None:
     raise t.fail("model", f"one of the Stretch models {known}", name, hint)
 
 
-def _robot(t: Table) -> dict[str, Any]:
+def _robot(t: Table, found: Problems | None = None) -> dict[str, Any]:
     """The `[robot]` table as Scene fields: a named model gives the wrist's stops and position
-    (scenes.robots) and the lift's and arm's travel; the keys set in the table win."""
-    model = _model(t)
-    lift = t.number("lift_height", 0.9, unit="m", low="positive")
-    arm = t.number("arm_extension", 0.155, unit="m", low="non-negative")
-    if model is not None:
-        travels = (("lift_height", lift, model.lift_range), ("arm_extension", arm, model.arm_range))
-        for key, value, (lo, hi) in travels:
-            if not lo <= value <= hi:
-                travel = f"{lo:g} to {hi:g} m, the {model.name}'s {key.split('_')[0]} travel"
-                raise t.fail(key, f"a value within {travel} (robot.model)", value)
+    (scenes.robots) and the lift's and arm's travel; the keys set in the table win. With
+    `found`, every key's problem is collected there (and raised together at the end)."""
+    own = found is None
+    found = found or Problems()
+    a = found.attempt
+    model = a(lambda: _model(t), None)
+    lift = a(lambda: _travel(t, model, "lift_height", 0.9, "positive"), 0.9)
+    arm = a(lambda: _travel(t, model, "arm_extension", 0.155, "non-negative"), 0.155)
     xy = model.wrist_xy(arm) if model is not None else (-0.0214, -0.30)
     stops = model.wrist_yaw_limits if model is not None else STRETCH_WRIST_YAW_LIMITS
-    yaw_limits = t.vector("wrist_yaw_limits", "[min, max]", stops, unit="rad")
-    lo, hi = yaw_limits
-    if not (lo <= 0.0 <= hi and hi - lo <= 4.0 * math.pi):  # > 2 pi: a wrist without stops
-        raise t.fail(
-            "wrist_yaw_limits",
-            "[min, max] rad with min <= 0 <= max and max - min <= 4 pi (0: along the arm)",
-            list(yaw_limits),
-        )
-    base_size = t.vector("base_size", "[length, width]", STRETCH_BASE_SIZE, unit="m")
-    if not min(base_size) > 0:
-        raise t.fail("base_size", "[length, width], two positive lengths (m)", list(base_size))
+    lo, hi = a(lambda: _yaw_limits(t, stops), stops)
+    base_size = a(lambda: _base_size(t), STRETCH_BASE_SIZE)
+    wrist_xy = a(lambda: t.vector("wrist_xy", "[x, y]", xy, unit="m, base frame"), xy)
+    if own:
+        found.raise_any(SceneError)
     return {
         "robot_model": model.name if model is not None else "",
-        "wrist_xy": t.vector("wrist_xy", "[x, y]", xy, unit="m, base frame"),
+        "wrist_xy": wrist_xy,
         "lift_height": lift,
         "arm_extension": arm,
         "wrist_yaw_limits": (lo, hi),
@@ -224,8 +253,38 @@ def _robot(t: Table) -> dict[str, Any]:
     }
 
 
-def _wall(source: str, raw: Any, path: str) -> Wall:
-    t = Table(source, raw, path, ("a", "b", "thickness"), error=SceneError)
+def _travel(t: Table, model: StretchModel | None, key: str, default: float, low: str) -> float:
+    """`robot.lift_height` or `robot.arm_extension`, within the model's travel when named."""
+    value = t.number(key, default, unit="m", low=low)
+    if model is not None:
+        lo, hi = model.lift_range if key == "lift_height" else model.arm_range
+        if not lo <= value <= hi:
+            travel = f"{lo:g} to {hi:g} m, the {model.name}'s {key.split('_')[0]} travel"
+            raise t.fail(key, f"a value within {travel} (robot.model)", value)
+    return value
+
+
+def _yaw_limits(t: Table, stops: tuple[float, float]) -> tuple[float, float]:
+    lo, hi = t.vector("wrist_yaw_limits", "[min, max]", stops, unit="rad")
+    if not (lo <= 0.0 <= hi and hi - lo <= 4.0 * math.pi):  # > 2 pi: a wrist without stops
+        raise t.fail(
+            "wrist_yaw_limits",
+            "[min, max] rad with min <= 0 <= max and max - min <= 4 pi (0: along the arm)",
+            [lo, hi],
+        )
+    return lo, hi
+
+
+def _base_size(t: Table) -> tuple[float, float]:
+    base_size = t.vector("base_size", "[length, width]", STRETCH_BASE_SIZE, unit="m")
+    if not min(base_size) > 0:
+        raise t.fail("base_size", "[length, width], two positive lengths (m)", list(base_size))
+    return base_size  # type: ignore[no-any-return]
+
+
+def _wall(source: str, raw: Any, path: str, found: Problems | None = None) -> Wall:
+    problems = found.errors if found is not None else None
+    t = Table(source, raw, path, ("a", "b", "thickness"), error=SceneError, problems=problems)
     a, b = t.vector("a", "[x, y]", unit="m"), t.vector("b", "[x, y]", unit="m")
     if a == b:
         raise t.fail("b", "an end point different from a (m)", list(b))

@@ -9,6 +9,11 @@ what was expected. Every mistake is a `TableError` (or the subclass a reader ask
     FILE: KEY.PATH: expected WHAT, got VALUE (did you mean 'NAME'?)
 
 `toml_error` turns a `tomllib` syntax error into the same kind of message.
+
+A reader that reports every mistake of a file at once gives its tables a `problems` list:
+unknown keys are then added to it (all of them) instead of raised, and the reader catches each
+value's error with `Problems.attempt`; `TableError.combined` makes one error whose message
+lists them, one per line (`problems` holds them one by one).
 """
 
 from __future__ import annotations
@@ -18,11 +23,14 @@ import json
 import math
 import re
 import tomllib
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 __all__ = [
     "MISSING",
+    "Problems",
     "Table",
     "TableError",
     "did_you_mean",
@@ -49,13 +57,25 @@ class TableError(ValueError):
         got_text = "" if got is None else f", got {short_repr(got)}"
         super().__init__(f"{source}: {key}: expected {expected}{got_text}{hint}")
         self.source, self.key = source, key
+        self.problems: list[TableError] = [self]
 
     @classmethod
     def saying(cls, source: str, key: str, detail: str) -> TableError:
         """`source: key: detail`, for a problem that is not a value of the wrong kind."""
         err = cls.__new__(cls)
         ValueError.__init__(err, f"{source}: {key}: {detail}")
-        err.source, err.key = source, key
+        err.source, err.key, err.problems = source, key, [err]
+        return err
+
+    @classmethod
+    def combined(cls, errors: Sequence[TableError]) -> TableError:
+        """One error for several problems of a file: its message lists them, one per line, in
+        the order found; `problems` holds them (a single problem is returned as it is)."""
+        if len(errors) == 1:
+            return errors[0]
+        err = cls.__new__(cls)
+        ValueError.__init__(err, "\n".join(str(e) for e in errors))
+        err.source, err.key, err.problems = errors[0].source, errors[0].key, list(errors)
         return err
 
     def __str__(self) -> str:
@@ -103,15 +123,23 @@ class Table:
         *,
         error: type[TableError] = TableError,
         what: str = "",
+        problems: list[TableError] | None = None,
     ) -> None:
-        self.source, self.path, self.error = source, path, error
+        self.source, self.path, self.error, self.problems = source, path, error, problems
         if not isinstance(value, dict):
             listed = "named tables" if keys is None else f"the keys {', '.join(keys)}"
             raise error(source, path or "(document)", what or f"a table with {listed}", value)
         unknown = [k for k in value if k not in keys] if keys is not None else []
         if keys is not None and unknown:
-            known, hint = ", ".join(keys), did_you_mean(unknown[0], keys)
-            raise self.fail(str(unknown[0]), f"one of the known keys {known}", None, hint)
+            known = ", ".join(keys)
+            errors = [
+                self.fail(str(k), f"one of the known keys {known}", None, did_you_mean(k, keys))
+                for k in unknown
+            ]
+            if problems is None:
+                raise errors[0]
+            problems.extend(errors)  # and read the known keys on
+            value = {k: v for k, v in value.items() if k in keys}
         self.value: dict[str, Any] = value
 
     def key(self, name: str) -> str:
@@ -198,7 +226,15 @@ class Table:
         """The nested table `name` (`keys` as for `Table`)."""
         listed = "named tables" if keys is None else f"the keys {', '.join(keys)}"
         value = self.get(name, default, what or f"a [{self.key(name)}] table with {listed}")
-        return Table(self.source, value, self.key(name), keys, error=self.error, what=what)
+        return Table(
+            self.source,
+            value,
+            self.key(name),
+            keys,
+            error=self.error,
+            what=what,
+            problems=self.problems,
+        )
 
     def array(self, name: str, default: Any = (), what: str = "") -> list[Any]:
         """A list (of tables: `[[name]]`)."""
@@ -215,6 +251,27 @@ class Table:
             if not isinstance(value, dict):
                 raise t.fail(section, f"a [{t.key(section)}] table of KEY = VALUE settings", value)
         return {section: dict(value) for section, value in t.value.items()}
+
+
+class Problems:
+    """The mistakes of one file so far, for a reader that reports them all at once."""
+
+    def __init__(self) -> None:
+        self.errors: list[TableError] = []
+
+    def attempt(self, read: Callable[[], T], fallback: T) -> T:
+        """`read()`, or `fallback` when it raises a `TableError` (kept, with all it holds)."""
+        try:
+            return read()
+        except TableError as exc:
+            self.errors.extend(exc.problems)
+            return fallback
+
+    def raise_any(self, error: type[TableError] = TableError) -> None:
+        """Raise the mistakes found, as one `error` listing them (`TableError.combined`)."""
+        if self.errors:
+            found = self.errors
+            raise (error.combined(found) if len(found) > 1 else found[0])
 
 
 _TOML_WHERE = re.compile(

@@ -84,7 +84,8 @@ def test_rollout_text_summary(recordings_dir: Path, capsys) -> None:  # type: ig
     assert main(["rollout", "--max-time", "0.5", "--out", str(recordings_dir)]) == 0
     out = capsys.readouterr().out
     assert out.startswith("timeout at 0.50 s: no outcome within 0.5 s")
-    assert "lab/side, robot stop, person committed:left, seed 0: 30 ticks" in out
+    assert "the stick came within" in out and "of the goal" in out  # how close it got
+    assert "lab/side, robot icmpc, person population, seed 0: 30 ticks" in out
     assert f"recording: {recordings_dir}" in out
 
 
@@ -131,8 +132,13 @@ BAD = [
         "lab.toml: starts: expected one of the starts side, behind, "
         "front, got 'sdie' (did you mean 'side'?)",
     ),
-    (["rollout", "--robot", "stpo"], "unknown robot 'stpo'; expected one of: "),
+    (["rollout", "--robot", "stpo"], "unknown robot 'stpo' (did you mean 'stop'?); expected one"),
+    (["rollout", "--robot", "icmcp"], "unknown robot 'icmcp' (did you mean 'icmpc'?); expected"),
+    (["rollout", "--robot", "vanila:paper"], "(did you mean 'vanilla:paper'?); expected one of"),
+    (["rollout", "--robot", "x"], "expected one of: icmpc, icmpc:paper, stop, straight, teleop"),
+    (["rollout", "--robot", "icmpc:papr"], "or icmpc:paper (did you mean 'icmpc:paper'?)"),
     (["rollout", "--human", "nobody"], "unknown human 'nobody'; expected one of: "),
+    (["rollout", "--human", "comitted:left"], "(did you mean 'committed:left'?)"),
     (["rollout", "--set", "icmpc.samples"], "--set 'icmpc.samples': expected SECTION.KEY=VALUE"),
     (["rollout", "--set", "loop.control_hz=7"], "loop.control_hz: expected a divisor of the tick"),
     (["rollout", "--set", "loop.nope=1"], "loop.nope: unknown setting; expected one of"),

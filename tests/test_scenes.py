@@ -273,3 +273,47 @@ def test_a_scene_file_by_path_keeps_its_stem(tmp_path: Path) -> None:
     assert scene.name == "mine" and scene.source == path
     with pytest.raises(SceneError, match="mine.toml: starts: expected one of the starts"):
         scene.start("nope")
+
+
+THREE_MISTAKES = """
+colour = "red"
+[workspace]
+x = [-1.5, 1.5]
+y = [-3, 3]
+[goal]
+xy = [0, -2.5]
+radius = -1
+[stick]
+lenght = 0.9
+[robot]
+lift_height = "high"
+[[obstacles]]
+kind = "box"
+centre = [0.5, 0]
+size = [0.3, -0.3]
+[starts.side]
+robot = [0, 2, 0]
+wrist_yaw = "x"
+[starts.front]
+robot = [0, 2, "north"]
+wrist_yaw = 0
+"""
+
+
+def test_every_mistake_of_a_scene_file_is_named_at_once(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from sandbox.cli import main
+    from scenes.loader import SceneError, load_scene
+
+    path = tmp_path / "mine.toml"
+    path.write_text(THREE_MISTAKES, encoding="utf-8")
+    with pytest.raises(SceneError) as caught:
+        load_scene(path)
+    keys = [e.key for e in caught.value.problems]
+    expected = ["colour", "goal.radius", "stick.lenght", "robot.lift_height"]
+    expected += ["obstacles[0].size", "starts.side.wrist_yaw", "starts.front.robot"]
+    assert keys == expected
+    assert str(caught.value).splitlines() == [str(e) for e in caught.value.problems]
+    assert main(["scenes", str(path)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == len(expected) and all(line.startswith("error: ") for line in lines)
+    assert "(did you mean 'length'?)" in lines[2]

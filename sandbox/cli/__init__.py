@@ -2,7 +2,8 @@
 `run(args) -> int`; modules import heavy libraries inside `run` so `--help` stays fast.
 
 Bad input (a scene, a config value, a name) prints one line naming the file, the key and what
-was expected, and exits with code 2; no traceback.
+was expected (a file with several mistakes: one such line for each), and exits with code 2; no
+traceback.
 """
 
 from __future__ import annotations
@@ -67,5 +68,6 @@ def main(argv: list[str] | None = None) -> int:
             return default.run(args)
         return int(args._run(args))
     except USER_ERRORS + (UsageError,) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [""]:  # a file's every mistake, one per line
+            print(f"error: {line}", file=sys.stderr)
         return 2

@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             scene = load_scene(name)
         except SceneError as exc:
-            print(f"error: {exc}", file=sys.stderr)
+            for line in str(exc).splitlines():  # every mistake of the file, one per line
+                print(f"error: {line}", file=sys.stderr)
             broken += 1
             continue
         if args.json:
