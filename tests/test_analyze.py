@@ -152,8 +152,11 @@ def test_a_pilot_is_analysed_and_its_gaps_are_reported(
         "P03 step 1 attempt 1",
         "Kendall's W",
         "p (Holm)",
+        "no pass: ",  # trials that ended before the stick passed the box, named
+        "| – (n = 2: too few) |",  # two participants: no test is printed
     ):
         assert text in report, text
+    assert "None: " not in report and "p = 1.000" not in report
     assert (root / "trajectories.png").stat().st_size > 5000
     assert (root / "entropy.png").stat().st_size > 5000
 
@@ -184,3 +187,23 @@ def test_a_pilot_stopped_before_its_second_condition_is_still_analysed(
     assert len(empty) == 1
     assert "| – (0/0) |" in (tmp_path / "short" / "report.md").read_text()
     assert (tmp_path / "short" / "trajectories.png").stat().st_size > 5000
+
+
+def test_statistics_of_too_small_samples_are_not_printed() -> None:
+    from sandbox.analysis import stats
+    from sandbox.analysis.report import pair_cells, pair_text
+
+    assert stats.alpha_text(-14.4, 2) == "– (n = 2: too few)"
+    assert stats.alpha_text(-0.3, 5) == "– (n = 5: too few)"  # negative from few answers
+    assert stats.alpha_text(-0.3, 12) == "-0.30 (n = 12)"  # a real disagreement of the items
+    assert stats.alpha_text(0.84, 24) == "0.84 (n = 24)"
+    pair = {"a": "A", "b": "B", "n": 1, "w": 0.0, "p": 1.0, "p_holm": 1.0, "d": 0.5, "d_z": 0.5}
+    assert pair_text(pair) == "Wilcoxon – (n = 1: too few)"
+    assert pair_cells(pair) == "– (n = 1: too few) | – | – | – | – | 1"
+    big = {**pair, "n": 8, "w": 3.0, "p": 0.039, "p_holm": 0.039}
+    assert pair_text(big) == "Wilcoxon W = 3.0, p = 0.039, n = 8"
+    assert pair_cells(big) == "3.0 | 0.039 | 0.039 | 0.50 | 0.50 | 8"
+    # the threshold: below 6 pairs the exact test cannot reach p < 0.05 at all
+    a, b = np.arange(5.0), np.arange(5.0) + 1.0
+    assert stats.wilcoxon(a, b)[1] > 0.05
+    assert stats.wilcoxon(np.arange(6.0), np.arange(6.0) + 1.0)[1] < 0.05

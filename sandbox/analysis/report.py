@@ -83,6 +83,14 @@ def participant_matrix(
     return out
 
 
+NO_PASS = "no pass"  # the trial ended before the stick passed an obstacle
+
+
+def side_name(side: Any) -> str:
+    """The passing side of a trial as the report names it (None: "no pass")."""
+    return NO_PASS if side is None else str(side)
+
+
 def condition_summary(rows: Sequence[TrialRow]) -> dict[str, Any]:
     """Trial-level summary of one condition's rows."""
     n = len(rows)
@@ -92,7 +100,7 @@ def condition_summary(rows: Sequence[TrialRow]) -> dict[str, Any]:
         "successes": int(succ),
         "success_rate": succ / n if n else math.nan,
         "outcomes": dict(Counter((r.get("metrics") or r).get("outcome", "error") for r in rows)),
-        "sides": dict(Counter(str((r.get("metrics") or {}).get("side")) for r in rows)),
+        "sides": dict(Counter(side_name((r.get("metrics") or {}).get("side")) for r in rows)),
     }
     for key in METRICS:
         if key != "success":
@@ -254,17 +262,14 @@ def tests_md(summary: dict[str, Any]) -> list[str]:
         f = t["friedman"]
         chi = "–" if f["chi2"] is None else f"{f['chi2']:.2f}({f['df']}), {_p(f['p'])}"
         kw = "–" if f["kendall_w"] is None else f"{f['kendall_w']:.2f}"
+        if (f["n"] or 0) < stats.MIN_TEST_N:
+            chi, kw = stats.too_few(int(f["n"] or 0)), "–"
         name = METRICS[key][0] if key in METRICS else key  # e.g. a questionnaire subscale
         for pr in t["pairwise"] or [None]:
             if pr is None:
                 lines.append(f"| {name} | {chi} | {kw} | – | – | – | – | – | – | {f['n']} |")
                 continue
-            num = lambda x, d=2: "–" if x is None else f"{x:.{d}f}"  # noqa: E731
-            lines.append(
-                f"| {name} | {chi} | {kw} | {pr['a']} − {pr['b']} | "
-                f"{num(pr['w'], 1)} | {_p(pr['p'])} | {_p(pr['p_holm'])} | {num(pr['d'])} | "
-                f"{num(pr['d_z'])} | {pr['n']} |"
-            )
+            lines.append(f"| {name} | {chi} | {kw} | {pr['a']} − {pr['b']} | {pair_cells(pr)} |")
     lines += [
         "",
         "One value per participant and condition (the mean of its trials; successful trials only "
@@ -272,9 +277,36 @@ def tests_md(summary: dict[str, Any]) -> list[str]:
         "success); participants missing a condition are left out of that test. With two "
         "conditions the Friedman test is a sign test; the paired Wilcoxon signed-rank test is the "
         "informative one. d = mean difference / √((s_a² + s_b²)/2) (the paper's convention); "
-        "d_z = mean difference / sd of the differences.",
+        'd_z = mean difference / sd of the differences. "– (n = …: too few)": fewer pairs '
+        f"than a statistic needs to mean anything ({stats.MIN_TEST_N} for the tests, where the "
+        f"smallest attainable p first drops below 0.05; {stats.MIN_EFFECT_N} for d).",
     ]
     return lines
+
+
+def pair_cells(pr: dict[str, Any]) -> str:
+    """The Wilcoxon W, p, p (Holm), d, d_z and n cells of one pair, with `stats.too_few` for
+    the statistics its n is too small for (see `sandbox.analysis.stats`)."""
+    n = int(pr["n"] or 0)
+
+    def num(x: float | None, d: int = 2) -> str:
+        return "–" if x is None else f"{x:.{d}f}"
+
+    if n < stats.MIN_TEST_N:
+        test = [stats.too_few(n), "–", "–"]
+    else:
+        test = [num(pr["w"], 1), _p(pr["p"]), _p(pr["p_holm"])]
+    effect = ["–", "–"] if n < stats.MIN_EFFECT_N else [num(pr["d"]), num(pr["d_z"])]
+    return " | ".join(test + effect + [str(n)])
+
+
+def pair_text(pr: dict[str, Any]) -> str:
+    """One pair's Wilcoxon test as a line of text ("W = 12.0, p = 0.031, n = 8")."""
+    n = int(pr["n"] or 0)
+    if n < stats.MIN_TEST_N:
+        return f"Wilcoxon {stats.too_few(n)}"
+    p = "–" if pr["p"] is None else f"{pr['p']:.3g}"
+    return f"Wilcoxon W = {pr['w']}, p = {p}, n = {n}"
 
 
 def write_json(path: Path, data: Any) -> None:

@@ -14,6 +14,23 @@ missing value (NaN) are dropped for the tests, as a paired analysis must.
 * Cohen's d for a pair: `d` = mean difference / sqrt((s_a² + s_b²) / 2) (d_av; the paper's
   reported values follow this convention) and `d_z` = mean difference / sd of the differences
   (the paired d). Both use ddof = 1.
+
+Below the sizes where a statistic can mean anything, reports print `too_few(n)`, "– (n = 1:
+too few)", instead of its value (the values stay in summary.json):
+
+* Wilcoxon and Friedman, fewer than `MIN_TEST_N` = 6 complete pairs or rows: with n pairs the
+  smallest two-sided p the exact signed-rank test can give is 2 / 2^n (every difference of one
+  sign), 0.0625 at n = 5 and 0.031 at n = 6, so below 6 no outcome could reach p < 0.05 and a
+  printed p (1.000 at n = 1) says nothing; with two conditions Friedman is a sign test with the
+  same bound, and Kendall's W goes with it (it is 1 for any single participant).
+* Cohen's d, fewer than `MIN_EFFECT_N` = 3 pairs: d divides by standard deviations, which need
+  2 values to exist and have 1 degree of freedom with 2.
+* Cronbach's alpha, fewer than `MIN_ALPHA_N` = 3 complete responses (the item variances of 2
+  responses are a single difference each), or a negative alpha from fewer than
+  `MIN_NEGATIVE_ALPHA_N` = 10 responses: alpha is bounded by 1 but not below, and with few
+  respondents its sampling error is so large that a negative value (−14.4 from 2 answers) only
+  says there were too few; from 10 on a negative alpha is reported, as the sign that the items
+  disagree.
 """
 
 from __future__ import annotations
@@ -51,6 +68,27 @@ class Pairwise:
     p_holm: float
     d: float
     d_z: float
+
+
+MIN_TEST_N = 6  # complete pairs (rows) a Wilcoxon or Friedman test needs to mean anything
+MIN_EFFECT_N = 3  # pairs for Cohen's d
+MIN_ALPHA_N = 3  # complete responses for Cronbach's alpha
+MIN_NEGATIVE_ALPHA_N = 10  # responses from which a negative alpha is reported
+
+
+def too_few(n: int) -> str:
+    """What a report prints instead of a statistic of too small a sample."""
+    return f"– (n = {n}: too few)"
+
+
+def alpha_text(alpha: float | None, n: int) -> str:
+    """Cronbach's alpha of `n` complete responses as a report prints it: "0.84 (n = 24)", or
+    `too_few(n)` below the sizes of the module's docstring."""
+    if n < MIN_ALPHA_N or (alpha is not None and alpha < 0 and n < MIN_NEGATIVE_ALPHA_N):
+        return too_few(n)
+    if alpha is None or not math.isfinite(alpha):
+        return f"– (n = {n}: no variance)"
+    return f"{alpha:.2f} (n = {n})"
 
 
 def complete_rows(data: ArrayLike) -> np.ndarray:

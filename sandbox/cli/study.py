@@ -127,15 +127,14 @@ def _notes(human: str) -> list[str]:
 
 
 def _print(summary: dict, out: str) -> None:
-    from sandbox.analysis.report import table_md
+    from sandbox.analysis.report import pair_text, table_md
 
     t = summary["timing"]
     rate = "–" if t["trials_per_s"] is None else f"{t['trials_per_s']:.2f} trials/s"
     print("\n".join(table_md(summary)[:-2]))
     for key in ("success", "completion_time_s", "accel_mps2"):
         for pr in summary["tests"][key]["pairwise"]:
-            p = "–" if pr["p"] is None else f"{pr['p']:.3g}"
-            print(f"  {key}: {pr['a']} − {pr['b']}: Wilcoxon W = {pr['w']}, p = {p}, n = {pr['n']}")
+            print(f"  {key}: {pr['a']} − {pr['b']}: {pair_text(pr)}")
     print(
         f"{t['trials_run']} trials run ({t['trials_skipped']} already finished) in "
         f"{t['run_wall_s']:.1f} s on {t['jobs']} job(s), {rate}; report: {out}/report.md",

@@ -227,8 +227,7 @@ def subjective_md(sub: dict[str, Any], names: list[str]) -> list[str]:
     """Subscale means (sd) per condition with alpha, then the tests, as markdown lines."""
     rows = []
     for label, s in sub["subscales"].items():
-        a = s["alpha"]
-        alpha = "–" if a is None else f"{a:.2f} (n = {s['alpha_n']})"
+        alpha = stats.alpha_text(s["alpha"], int(s["alpha_n"]))
         rows.append([label] + [_fmt(s["per_condition"][n]) for n in names] + [alpha])
     lines = _table(["Scale"] + names + ["Cronbach's α"], rows)
     lines += [
