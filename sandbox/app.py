@@ -25,6 +25,15 @@ from agents.registry import AGENTS
 from agents.spec import TrialSpec
 from sandbox import input as inp
 from sandbox.ui.camera import CameraMouse
+from sandbox.ui.compare import (
+    FIRST_COLOUR,
+    SECOND_COLOUR,
+    Side,
+    Twin,
+    draw_compare_panel,
+    draw_title,
+    split,
+)
 from sandbox.ui.frames import (
     PANEL_EVERY,
     FramePacer,
@@ -42,7 +51,7 @@ from sandbox.ui.hud import (
     draw_start_card,
     draw_strip,
 )
-from sandbox.ui.live import LiveTrial, event_text, start_card
+from sandbox.ui.live import TITLES, LiveTrial, event_text, start_card
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import THEME, Fonts
 from sandbox.ui.tour import Page, Tour
@@ -105,6 +114,7 @@ class App:
         self.tour = tour
         self.tuner = Tuner()
         self.live = LiveTrial(options.trial, self.scene, self.hub, self.tuner)
+        self.twin: Twin | None = None  # the second robot of the tour's comparison page
         self.notices: list[tuple[str, int]] = []
         self.pacer = FramePacer(options.fps, pace=options.pace)
         self.frame_no = 0
@@ -144,7 +154,11 @@ class App:
         self.world_rect = pygame.Rect(0, 0, w - pw, h - cap)
         self.caption_rect = pygame.Rect(0, h - cap, w - pw, cap)
         self.panel_rect = pygame.Rect(w - pw, 0, pw, h)
-        self.world.fit(self.scene, tuple(self.world_rect))  # type: ignore[arg-type]
+        self.view_rects = [self.world_rect]
+        if self.twin is not None:
+            self.view_rects = list(split(self.world_rect))
+            self.twin.world.fit(self.scene, tuple(self.view_rects[1]))  # type: ignore[arg-type]
+        self.world.fit(self.scene, tuple(self.view_rects[0]))  # type: ignore[arg-type]
 
     # --- trials -------------------------------------------------------------------------
     def start_trial(
@@ -153,7 +167,19 @@ class App:
         """End the current trial (recorded as aborted) and start a new one, waiting for its
         person (an interactive one, or any on a page of the tour)."""
         self.live.begin(robot, start, human, wait=True if self.touring else None)
+        if self.twin is not None:
+            self.twin.begin(self.live.start, self.live.human)
         self._new_trial()
+
+    @property
+    def lives(self) -> list[LiveTrial]:
+        """The trials on screen: the app's, and the comparison page's second."""
+        return [self.live] + ([self.twin.live] if self.twin is not None else [])
+
+    def _go(self) -> None:
+        """Start the waiting trials together."""
+        for live in self.lives:
+            live.go()
 
     def _new_trial(self) -> None:
         """A new trial starts unpaused, at the page's speed, from its first tick."""
@@ -172,7 +198,9 @@ class App:
         if live.runner is None:
             return "no trial"
         o = live.runner.outcome
-        if o is not None:
+        if self.twin is not None and all(t.done for t in self.lives):
+            return "finished: R restarts the page"
+        if o is not None and self.twin is None:
             return f"finished: goal in {o.t:.1f} s" if o.success else f"finished: {o.kind}"
         if live.waiting:
             return "waiting: walk or press Space" if live.interactive else "ready: Space runs"
@@ -206,17 +234,21 @@ class App:
             self.help = not self.help
         elif action == inp.PAUSE:
             if self.live.waiting:
-                self.live.go()
+                self._go()
             else:
                 self.paused = not self.paused
         elif action == inp.STEP:
-            self.live.go()
+            self._go()
             self.paused, self.step_once = True, True
         elif action == inp.RESET:
             self.start_trial()
         elif action == inp.NEXT_START:
             self.notify(self.live.next_start())
+            if self.twin is not None:
+                self.twin.begin(self.live.start, self.live.human)
             self._new_trial()
+        elif action in (inp.NEXT_ROBOT, inp.PREV_ROBOT) and self.twin is not None:
+            self.notify("this page compares two controllers: C works on the other pages")
         elif action in (inp.NEXT_ROBOT, inp.PREV_ROBOT):
             for note in self.live.next_robot(1 if action == inp.NEXT_ROBOT else -1):
                 self.notify(note)
@@ -251,7 +283,14 @@ class App:
     def _apply_page(self, page: Page) -> None:
         ov = self.overlays
         ov.belief, ov.planner, ov.model = page.belief, page.planner, page.model
+        ov.tuning = page.tuning
         self.speed_i = SPEEDS.index(page.slowmo) if page.slowmo in SPEEDS else 0
+        if self.twin is not None and self.twin.robot != page.compare:
+            self.twin.close()
+            self.twin = None
+        if page.compare is not None and self.twin is None:
+            self.twin = Twin(self.opts.trial, self.scene, self.hub, self.fonts, page.compare)
+        self._layout()
         self.start_trial(robot=page.robot, start=page.start, human=page.human)
 
     def save_screenshot(self, path: str | None = None) -> str:
@@ -285,7 +324,7 @@ class App:
         if self.quit:
             return False
         self._simulate()
-        busy = self.help or bool(self.notices) or self.live.done
+        busy = self.help or bool(self.notices) or self.live.done or self.twin is not None
         full = self.presenter.needs_full(self.frame_no, self.world.camera, busy)
         self.draw(panel=full or self.presenter.panel_due(self.frame_no))
         self.presenter.present(
@@ -302,44 +341,52 @@ class App:
 
     def _simulate(self) -> None:
         runner = self.live.runner
-        if runner is None:
-            return
-        if runner.done or self.help:
+        if runner is None or self.help or all(live.done for live in self.lives):
             return
         if self.live.waiting:
             if not self._moved():
                 return
-            self.live.go()
+            self._go()
         if self.paused:
             if self.step_once:
-                self.live.advance()
-                self._explain_events()
+                self._advance()
             self.step_once = False
             return
         self._acc += SPEEDS[self.speed_i] * runner.driver.tick_hz / self.opts.fps
-        while self._acc >= 1.0 - 1e-9 and not runner.done:
+        while self._acc >= 1.0 - 1e-9 and not all(live.done for live in self.lives):
             self._acc -= 1.0
-            self.live.advance()
-        self._explain_events()
+            self._advance()
 
-    def _explain_events(self) -> None:
-        """The safety, geofence and wrist events of the ticks just taken, as notices."""
-        for e in self.live.events:
-            self.notify(event_text(e))
-        self.live.events.clear()
+    def _advance(self) -> None:
+        """One tick of every trial on screen, then their safety, geofence and wrist events
+        as notices."""
+        for live in self.lives:
+            live.advance()
+            name = TITLES.get(live.robot, live.robot) if self.twin is not None else ""
+            for e in live.events:
+                self.notify(f"{name}: {event_text(e)}" if name else event_text(e))
+            live.events.clear()
 
     def draw(self, panel: bool = True) -> None:
         """Draw the world, the panel (unless `panel` is False) and whatever sits on top."""
         live = self.live
-        view = View(self.scene, self.overlays, live.trail, live.profile, live.plan_dt)
-        self.world.draw(self.screen, view, live.tick)
+        worlds = [self.world] + ([self.twin.world] if self.twin is not None else [])
+        for world, trial in zip(worlds, self.lives, strict=True):
+            view = View(self.scene, self.overlays, trial.trail, trial.profile, trial.plan_dt)
+            world.draw(self.screen, view, trial.tick)
         info = live.tick.info if live.tick is not None else {}
-        if panel:
+        if panel and self.twin is not None:
+            sides = [Side(live, FIRST_COLOUR), Side(self.twin.live, SECOND_COLOUR)]
+            draw_compare_panel(self.screen, self.panel_rect, self.fonts, self.state(), sides)
+        elif panel:
             hud = live.hud_state(self.state(), SPEEDS[self.speed_i], self.times.recent_median())
             draw_panel(
                 self.screen, self.panel_rect, self.fonts, hud, info, live.trace, self.overlays
             )
-        self._draw_state()
+        if self.twin is not None:
+            self._draw_halves()
+        else:
+            self._draw_state()
         if self.touring:
             assert self.tour is not None
             p = self.tour.page
@@ -354,6 +401,21 @@ class App:
         if self.help:
             rows = [(b.label, b.help) for b in self.hub.bindings] + list(inp.MOVE_HELP)
             draw_help(self.screen, self.fonts, rows)
+
+    def _draw_halves(self) -> None:
+        """The comparison page: each robot's name, and its outcome banner, over its half."""
+        colours = (FIRST_COLOUR, SECOND_COLOUR)
+        for area, trial, colour in zip(self.view_rects, self.lives, colours, strict=True):
+            outcome = trial.runner.outcome if trial.runner is not None else None
+            if outcome is not None:
+                detail = None if outcome.success else trial.explain_outcome()
+                hint = "R: restart the page"
+                draw_banner(self.screen, area, self.fonts, outcome, hint, detail=detail)
+            draw_title(self.screen, area, self.fonts, TITLES.get(trial.robot, trial.robot), colour)
+        if self.live.waiting:
+            draw_strip(self.screen, self.world_rect, self.fonts, "Space: run both   .: one step")
+        elif (self.paused or self.help) and not all(t.done for t in self.lives):
+            draw_strip(self.screen, self.world_rect, self.fonts, "Paused   Space: resume")
 
     def _draw_state(self) -> None:
         """The start card of a waiting trial, the paused strip, or the outcome banner."""
@@ -384,9 +446,11 @@ class App:
             if self.opts.screenshot:
                 save_png(self.screen, self.opts.screenshot)
         except KeyboardInterrupt:
-            self.live.discard("aborted", "interrupted (Ctrl-C)")
+            for live in self.lives:
+                live.discard("aborted", "interrupted (Ctrl-C)")
         except BaseException as exc:
-            self.live.discard("error", f"{type(exc).__name__}: {exc}")
+            for live in self.lives:
+                live.discard("error", f"{type(exc).__name__}: {exc}")
             raise
         finally:
             if self.opts.stats:
@@ -396,7 +460,8 @@ class App:
 
     def close(self) -> None:
         """End the trial (recorded as aborted if it was running) and close the window."""
-        self.live.discard("aborted", "window closed")
+        for live in self.lives:
+            live.discard("aborted", "window closed")
         pygame.quit()
 
 

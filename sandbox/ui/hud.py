@@ -195,28 +195,33 @@ def bits(h: float) -> str:
 
 
 def draw_trace(
-    col: Column, traces: Sequence[tuple[EntropyTrace, Colour, str]], hmax: float
+    col: Column,
+    traces: Sequence[tuple[EntropyTrace, Colour, str]],
+    hmax: float,
+    height: int = 64,
 ) -> None:
     """The entropy plot: its label above it, then each trace (colour, name for the key) on one
-    axis from 0 (bottom) to `hmax` bits (top) over the last `TRACE_SECONDS`, now at the right."""
+    axis from 0 (bottom) to `hmax` bits (top), `TRACE_SECONDS` across: from the trial's start
+    while it fits, then scrolling with the latest at the right."""
     th = col.theme
     col.text(
-        f"entropy over the last {TRACE_SECONDS:g} s (bottom 0, top {bits(hmax)})",
+        f"entropy: bottom 0, top {bits(hmax)}; {TRACE_SECONDS:g} s across",
         col.fonts.small,
         th.text_dim,
     )
-    box = pygame.Rect(col.x, col.y + 2, col.w, 64)
+    box = pygame.Rect(col.x, col.y + 2, col.w, height)
     pygame.draw.rect(col.surf, (255, 255, 255), box)
     pygame.draw.rect(col.surf, th.panel_edge, box, 1)
     yy = box.bottom - 0.5 * box.h
     pygame.draw.line(col.surf, th.grid, (box.x, yy), (box.right, yy))
     t_now = max((tr.t[-1] for tr, _, _ in traces if tr.t), default=0.0)
+    t0 = max(0.0, t_now - TRACE_SECONDS)  # the trace grows from the left, then scrolls
     for trace, colour, _ in traces:
         if len(trace.t) > 1:
             t = np.asarray(trace.t)
             h = np.asarray(trace.h)
-            x = box.right - (t_now - t) / TRACE_SECONDS * box.w
-            y = box.bottom - 2 - np.clip(h / hmax, 0, 1) * (box.h - 4)
+            x = box.x + (t - t0) / TRACE_SECONDS * box.w
+            y = box.bottom - 3 - np.clip(h / hmax, 0, 1) * (box.h - 6)
             draw.polyline(col.surf, colour, np.stack([x, y], axis=-1), 2)
     col.y = box.bottom + 4
     names = [(name, colour) for _, colour, name in traces if name]

@@ -30,6 +30,7 @@ from scenes.model import Scene
 
 # events the screen explains as they happen (the rest are in the recording)
 SHOWN_EVENTS = ("safety_stop", "safety_resume", "geofence_turn", "wrist_limit", "contact")
+LOW_BITS = 0.1  # entropy below which the belief has settled, bits (the study's threshold)
 CONTROLLERS = ("icmpc", "vanilla", "icmpc:paper", "straight", "stop")
 KEYBOARD = ("keyboard", "interactive", "pad", "joystick")  # --human names for the live person
 TITLES = {"icmpc": "IC-MPC", "vanilla": "Vanilla-MPC", "icmpc:paper": "IC-MPC (paper)"}
@@ -57,6 +58,7 @@ class LiveTrial:
         self.trail: deque[tuple[float, float]] = deque(maxlen=4000)
         self.trials: list[tuple[str, bool]] = []  # (text, success) per finished trial
         self.waiting = False  # reset, waiting for the person's first move or Space
+        self.low_since: float | None = None  # s since which the entropy stays below LOW_BITS
         self.progress = TrialProgress()
         self.events: list[Event] = []  # this tick's events the screen explains (safety, wrist)
         self._recorder: Any = None
@@ -120,6 +122,7 @@ class LiveTrial:
         self.trail.clear()
         self.progress = TrialProgress()
         self.events = []
+        self.low_since = None
         self._logged = False
         if self.waiting:
             self.tick = runner.preview()
@@ -154,7 +157,12 @@ class LiveTrial:
         self.events.extend(e for e in tick.events if e.kind in SHOWN_EVENTS)
         self.progress.add(tick, self.scene)
         if "entropy_bits" in tick.info:
-            self.trace.add(tick.t, float(tick.info["entropy_bits"]))
+            h = float(tick.info["entropy_bits"])
+            self.trace.add(tick.t, h)
+            if h >= LOW_BITS:
+                self.low_since = None
+            elif self.low_since is None:
+                self.low_since = tick.t
         stick = tick.truth.get("stick")
         xy = stick[:2] if stick is not None else tick.obs.tf_map_robot[:2]
         self.trail.append((float(xy[0]), float(xy[1])))
@@ -244,7 +252,7 @@ def side_hint(scene: Scene) -> str:
     side = left_on_screen(scene)
     if side is None:
         return ""
-    return f"the team's sides, facing the goal: LEFT is screen-{side} here"
+    return f"the team's sides facing the goal: LEFT is screen-{side}"
 
 
 def event_text(e: Event) -> str:

@@ -18,7 +18,7 @@ from agents.geometry import stick_pose_scalar
 from agents.types import Tick
 from sandbox.ui import draw
 from sandbox.ui.camera import Camera
-from sandbox.ui.model_map import ModelOverlay, model_for
+from sandbox.ui.model_map import MAP_ALPHA, ModelOverlay, colour_ramp, model_for
 from sandbox.ui.theme import STRATEGY_COLOURS, THEME, Colour, Fonts, Theme, lerp
 from scenes.model import Scene
 
@@ -86,6 +86,13 @@ SIDE_NAMES = ("LEFT", "RIGHT")
 OPPOSITE = {"right": "left", "left": "right", "up": "down", "down": "up"}
 
 
+def strategy_name(k: int, m: int) -> str:
+    """The name of strategy `k` of `m` obstacles: LEFT / RIGHT for one, L,R,... for several."""
+    if m == 1:
+        return SIDE_NAMES[k]
+    return ",".join("LR"[(k >> (m - 1 - i)) & 1] for i in range(m))
+
+
 def left_on_screen(scene: Scene) -> str | None:
     """Where the team's LEFT of the first obstacle is on screen ("right", "left", "up",
     "down"): LEFT is the left side facing the goal from the obstacle, and the screen shows
@@ -147,10 +154,27 @@ class WorldRenderer:
         self._draw_floor(surf, scene, shifted)
         if model is not None:
             k = model[1]
-            self.model.draw(surf, shifted, scene, model[0], k, strategy_colour(k, n, self.theme))
+            colour = strategy_colour(k, n, self.theme)
+            self.model.draw(surf, shifted, scene, model[0], k, colour)
             self._draw_fixtures(surf, scene, shifted)
+            self._draw_model_key(surf, strategy_name(k, len(scene.obstacles)), colour)
         self._static, self._static_key = surf, key
         return surf
+
+    def _draw_model_key(self, surf: pygame.Surface, name: str, colour: Colour) -> None:
+        """The colour key of the prior map, top left: P(name) from 0 (white) to 1."""
+        th, small = self.theme, self.fonts.small
+        x, y, w, h = 14, 12, 150, 12
+        a = MAP_ALPHA / 255.0
+        for i in range(w):
+            c = colour_ramp(np.array(i / (w - 1)), colour)
+            mixed = tuple(int(f * (1 - a) + float(v) * a) for f, v in zip(th.floor, c, strict=True))
+            pygame.draw.line(surf, mixed, (x + i, y + 18), (x + i, y + 18 + h))
+        pygame.draw.rect(surf, th.panel_edge, (x, y + 18, w, h), 1)
+        surf.blit(self.fonts.render(small, f"prior P({name} | stick here)", th.text), (x, y))
+        for frac, text in ((0.0, "0"), (0.5, "0.5"), (1.0, "1")):
+            img = self.fonts.render(small, text, th.text)
+            surf.blit(img, (x + frac * w - frac * img.get_width(), y + 20 + h))
 
     def _draw_floor(self, surf: pygame.Surface, scene: Scene, cam: Camera) -> None:
         th, ws = self.theme, scene.workspace
@@ -373,8 +397,12 @@ class WorldRenderer:
                 name = SIDE_NAMES[side] if m == 1 else f"{SIDE_NAMES[side]} {i + 1}"
                 text = f"{name} {100 * p:.0f}%"
                 label = self.fonts.render(self.fonts.small, text, self.theme.text)
-                lp = cam.px(*(c + n * 0.27))  # under the marker, toward the goal
-                surf.blit(label, (lp[0] - label.get_width() / 2, lp[1] - label.get_height() / 2))
+                lp = cam.px(*(c + normal * 0.2))  # beside the marker, away from the box
+                lw, lh = label.get_width(), label.get_height()
+                ox, oy = cam.px(*o)
+                x = lp[0] if lp[0] > ox + 1 else lp[0] - lw if lp[0] < ox - 1 else lp[0] - lw / 2
+                y = lp[1] - lh / 2 if abs(lp[0] - ox) > 1 else (lp[1] - lh if lp[1] < oy else lp[1])
+                surf.blit(label, (x, y))
 
 
 def _array(value: Any, ndim: int) -> np.ndarray | None:

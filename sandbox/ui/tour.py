@@ -17,6 +17,9 @@ class Page:
         robot, human, start: the trial the page runs (human "keyboard" = the viewer).
         belief, planner: overlays on; model: strategy index of the model overlay, or None.
         slowmo: playback speed (1 = real time).
+        tuning: the live tuning panel on.
+        compare: a second controller run beside `robot` at the same time, with the same
+            person, start and seed (the world view splits in two halves).
 
     Each page's trial waits at its start until Space (or, on the last page, the viewer's first
     move), runs once and stays at its end: the teacher controls time (Space, `.`, Z, R).
@@ -31,6 +34,8 @@ class Page:
     planner: bool = False
     model: int | None = None
     slowmo: float = 1.0
+    tuning: bool = False
+    compare: str | None = None
 
 
 PAGES: tuple[Page, ...] = (
@@ -45,8 +50,9 @@ PAGES: tuple[Page, ...] = (
     Page(
         "2/8  The prior: where the stick is",
         "The colour map is the prior P(LEFT | p): how likely LEFT is, judged only from where the "
-        "stick's centre p is. Straight behind the box both sides are equally likely (pale); once "
-        "the stick is beside the box, the side it is on is certain (deep blue for LEFT).",
+        "stick's centre p is (the key at the top left). Straight behind the box both sides are "
+        "equally likely (mid blue); once the stick is beside the box, the side it is on is "
+        "certain: deep blue beside its LEFT, white beside its RIGHT (LEFT impossible there).",
         model=0,
     ),
     Page(
@@ -73,23 +79,28 @@ PAGES: tuple[Page, ...] = (
         planner=True,
     ),
     Page(
-        "6/8  IC-MPC: make the choice clear",
-        "IC-MPC adds the entropy to the cost of every plan. A plan that makes the side obvious "
-        "early costs less, so the robot moves to one side early and agrees with its partner "
-        "sooner. This is implicit communication: the motion itself says where the team goes. "
-        "Compare the entropy trace with the last page.",
+        "6/8  IC-MPC and Vanilla-MPC side by side",
+        "Two teams at once, with the same undecided partner (a simulated person who watches the "
+        "robot and commits once it is confident), start and seed. IC-MPC (left half) adds the "
+        "belief's entropy to the cost of every plan, so it steps to one side early and its "
+        "partner follows: its entropy trace (black) falls while Vanilla-MPC's (purple) stays "
+        "near 1 bit. This is implicit communication: the motion says where the team goes.",
         robot="icmpc",
-        planner=True,
+        human="responsive",
+        start="side",
+        compare="vanilla",
     ),
     Page(
         "7/8  Tuning the robot",
-        "Press 4 for the tuning panel, T to pick a parameter, - and + to change it: a larger "
-        "w_ent makes the robot commit earlier, a larger w_obs or clearance keeps it further from "
-        "the box, more samples K give smoother plans. Changes apply at the next plan.",
+        "The Live tuning section of the panel (4 hides it) lists the planner's parameters: T "
+        "picks one, - and + change it. A larger w_ent makes the robot commit earlier, a larger "
+        "w_obs or clearance keeps it further from the box, more samples K give smoother plans. "
+        "Changes apply at the next plan and are recorded, so the run can be re-simulated.",
         robot="icmpc",
         human="committed:left",
         start="side",
         planner=True,
+        tuning=True,
     ),
     Page(
         "8/8  Your turn",
@@ -99,6 +110,7 @@ PAGES: tuple[Page, ...] = (
         robot="icmpc",
         human="keyboard",
         planner=True,
+        tuning=True,
     ),
 )
 
