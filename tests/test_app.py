@@ -397,3 +397,20 @@ def test_random_keys_and_clicks_never_break_the_app(app_factory, scene: str, rob
             pygame.event.post(pygame.event.Event(pygame.MOUSEWHEEL, x=0, y=1, flipped=False))
         assert app.frame()
     assert app.live.tick is not None  # still running a trial
+
+
+def test_help_pauses_and_the_state_is_always_on_screen(app_factory) -> None:  # type: ignore[no-untyped-def]
+    app = app_factory(robot="stop")
+    frames(app, 3)
+    assert app.state() == "waiting: walk or press Space" and app.live.tick.i == 0
+    start(app)
+    frames(app, 5)
+    assert app.state() == "running"
+    press(pygame.K_h)
+    frames(app, 1)
+    i = app.live.tick.i
+    frames(app, 10)
+    assert app.live.tick.i == i and app.state() == "paused while the help is open"
+    press(pygame.K_ESCAPE)  # closes the help: the trial goes on
+    frames(app, 5)
+    assert app.live.tick.i > i and app.state() == "running"
