@@ -116,6 +116,7 @@ class App:
         self.live = LiveTrial(options.trial, self.scene, self.hub, self.tuner)
         self.twin: Twin | None = None  # the second robot of the tour's comparison page
         self.notices: list[tuple[str, int]] = []
+        self._notice_rects: list[pygame.Rect] = []  # where this frame drew them
         self.pacer = FramePacer(options.fps, pace=options.pace)
         self.frame_no = 0
         self.paused, self.step_once, self.help, self.quit = False, False, False, False
@@ -324,7 +325,7 @@ class App:
         if self.quit:
             return False
         self._simulate()
-        busy = self.help or bool(self.notices) or self.live.done or self.twin is not None
+        busy = self.help or self.live.done or self.twin is not None
         full = self.presenter.needs_full(self.frame_no, self.world.camera, busy)
         self.draw(panel=full or self.presenter.panel_due(self.frame_no))
         self.presenter.present(
@@ -334,6 +335,7 @@ class App:
             self.scene.workspace,
             self.world_rect,
             self.panel_rect,
+            self._notice_rects,
         )
         self.times.end()
         self.frame_no += 1
@@ -397,7 +399,8 @@ class App:
             self.screen.fill(THEME.background, self.caption_rect)
             draw_caption(self.screen, self.caption_rect, self.fonts, p.title, p.body, foot)
         self.notices = [(t, end) for t, end in self.notices if end > self.frame_no]
-        draw_notices(self.screen, self.world_rect, self.fonts, [t for t, _ in self.notices])
+        shown = [t for t, _ in self.notices]
+        self._notice_rects = draw_notices(self.screen, self.world_rect, self.fonts, shown)
         if self.help:
             rows = [(b.label, b.help) for b in self.hub.bindings] + list(inp.MOVE_HELP)
             draw_help(self.screen, self.fonts, rows)

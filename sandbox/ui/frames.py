@@ -1,8 +1,9 @@
 """The live window's frame bookkeeping: what reaches the display and what each frame cost.
 
 `Presenter` sends the whole window to the display when something besides the team changed
-(the layout, the panel, an overlay, the camera, a notice, the help, a finished trial) and
-otherwise only the workspace with a margin, plus the side panel every `PANEL_EVERY` frames; on
+(the layout, the panel, an overlay, the camera, the help, a finished trial) and otherwise
+only the workspace with a margin and the notices, plus the side panel every `PANEL_EVERY`
+frames; on
 X11 this halves what the X server copies per frame. `FrameTimes` keeps the wall and CPU time of
 each frame's work and the paced frame period (ms) for the HUD and `play --stats`
 (`frame_stats`). `save_png` writes the window to a file. Nothing here advances the trial: the
@@ -31,6 +32,7 @@ class Presenter:
     def __init__(self) -> None:
         self.full_until = 0  # frames numbered below this are sent whole
         self._last_cam: Camera | None = None
+        self._extra: list[pygame.Rect] = []  # the extra rectangles of the last frame
 
     def invalidate(self, frame_no: int) -> None:
         """Send the whole window in frame `frame_no` and the next (the layout, panel or overlays
@@ -57,9 +59,13 @@ class Presenter:
         workspace: Workspace,
         world_rect: pygame.Rect,
         panel_rect: pygame.Rect,
+        extra: list[pygame.Rect] | None = None,
     ) -> None:
         """Flip the whole window when `full`, else update the workspace (plus `MARGIN_M`,
-        clipped to `world_rect`) and, when `panel_due`, `panel_rect`."""
+        clipped to `world_rect`), the `extra` rectangles (the notices) and those of the
+        previous frame (where a notice may have gone) and, when `panel_due`, `panel_rect`."""
+        extra = list(extra or [])
+        before, self._extra = self._extra, extra
         if full:
             pygame.display.flip()
             return
@@ -68,6 +74,7 @@ class Presenter:
         x0, y0 = cam.px(ws.x_min - m, ws.y_max + m)
         x1, y1 = cam.px(ws.x_max + m, ws.y_min - m)
         rects = [pygame.Rect(int(x0), int(y0), int(x1 - x0) + 1, int(y1 - y0) + 1).clip(world_rect)]
+        rects += [r.clip(world_rect) for r in extra + before]
         if self.panel_due(frame_no):
             rects.append(panel_rect)
         pygame.display.update(rects)
