@@ -399,7 +399,8 @@ class App:
             self.screen.fill(THEME.background, self.caption_rect)
             draw_caption(self.screen, self.caption_rect, self.fonts, p.title, p.body, foot)
         self.notices = [(t, end) for t, end in self.notices if end > self.frame_no]
-        shown = [t for t, _ in self.notices]
+        card = self.live.waiting and not self.touring and self.twin is None
+        shown = [] if card else [t for t, _ in self.notices]  # the start card says it all
         self._notice_rects = draw_notices(self.screen, self.world_rect, self.fonts, shown)
         if self.help:
             rows = [(b.label, b.help) for b in self.hub.bindings] + list(inp.MOVE_HELP)
@@ -415,10 +416,13 @@ class App:
                 hint = "R: restart the page"
                 draw_banner(self.screen, area, self.fonts, outcome, hint, detail=detail)
             draw_title(self.screen, area, self.fonts, TITLES.get(trial.robot, trial.robot), colour)
+        text = ""
         if self.live.waiting:
-            draw_strip(self.screen, self.world_rect, self.fonts, "Space: run both   .: one step")
+            text = "Space: run both   .: one step"
         elif (self.paused or self.help) and not all(t.done for t in self.lives):
-            draw_strip(self.screen, self.world_rect, self.fonts, "Paused   Space: resume")
+            text = "Paused   Space: resume   .: one step"
+        if text:  # below the halves' titles
+            draw_strip(self.screen, self.world_rect, self.fonts, text, top=False)
 
     def _draw_state(self) -> None:
         """The start card of a waiting trial, the paused strip, or the outcome banner."""
@@ -429,7 +433,8 @@ class App:
             detail = None if outcome.success else live.explain_outcome()
             draw_banner(self.screen, area, self.fonts, outcome, hint, detail=detail)
         elif live.waiting and self.touring:
-            draw_strip(self.screen, area, self.fonts, "Space: run this page   .: one step")
+            text = "Walk or press Space" if live.interactive else "Space: run this page"
+            draw_strip(self.screen, area, self.fonts, f"{text}   .: one step")
         elif live.waiting:
             title, lines = start_card(live, self.scene)
             top = True

@@ -320,12 +320,21 @@ def draw_banner(
 
 
 def draw_strip(
-    surf: pygame.Surface, area: pygame.Rect, fonts: Fonts, text: str, theme: Theme = THEME
+    surf: pygame.Surface,
+    area: pygame.Rect,
+    fonts: Fonts,
+    text: str,
+    theme: Theme = THEME,
+    *,
+    top: bool = True,
 ) -> pygame.Rect:
-    """A one-line state strip (paused, ready) across the top of the world view."""
+    """A one-line state strip (paused, ready) across the top (or bottom) of the world view."""
     img = fonts.render(fonts.large, text, theme.text)
     rect = pygame.Rect(0, 0, img.get_width() + 40, img.get_height() + 16)
-    rect.midtop = (area.centerx, area.y + 14)
+    if top:
+        rect.midtop = (area.centerx, area.y + 14)
+    else:
+        rect.midbottom = (area.centerx, area.bottom - 40)
     draw.rounded_panel(surf, rect, (255, 255, 255, 235), theme.panel_edge, 12)
     surf.blit(img, (rect.x + 20, rect.y + 8))
     return rect

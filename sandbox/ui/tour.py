@@ -73,8 +73,8 @@ PAGES: tuple[Page, ...] = (
         "5/8  Vanilla-MPC: avoid the box, reach the goal",
         "Vanilla-MPC plans with two costs only: keep clear of the box and end near the goal. "
         "Grey and green lines are sampled plans (green = cheap), black is the chosen plan, the "
-        "dashed line is the person's predicted path. It heads straight for the goal and leaves "
-        "the side open until the box forces a choice.",
+        "dotted line is the person's predicted path (a dot per plan step). It heads straight "
+        "for the goal and leaves the side open until the box forces a choice.",
         robot="vanilla",
         planner=True,
     ),
