@@ -99,8 +99,8 @@ def draw_compare_panel(
         labels = list(info.get("strategies") or ["LEFT", "RIGHT"])
         n = max(len(post), 2)
         for i, p in enumerate(post):
-            name = str(labels[i]) if i < len(labels) else f"S{i}"
-            col.bar(name, p, strategy_colour(i, n), f"{100 * p:5.1f}%")
+            label = str(labels[i]) if i < len(labels) else f"S{i}"
+            col.bar(label, p, strategy_colour(i, n), f"{100 * p:5.1f}%")
             col.y -= 2
         if post:
             col.text(f"entropy {float(info.get('entropy_bits', 0.0)):.2f} bits", fonts.small)
