@@ -17,6 +17,7 @@ import pytest  # noqa: E402
 from agents.spec import TrialSpec  # noqa: E402
 from sandbox import input as inp  # noqa: E402
 from sandbox.app import App, AppOptions  # noqa: E402
+from sandbox.cli import main  # noqa: E402
 from sandbox.ui.render import Overlays  # noqa: E402
 from tests.test_input import FakeJoystick, added, axis, removed  # noqa: E402
 
@@ -50,6 +51,14 @@ def press(k: int, up: bool = False) -> None:
 def frames(app: App, n: int) -> None:
     for _ in range(n):
         assert app.frame()
+
+
+def start(app: App) -> None:
+    """Space: the waiting trial starts."""
+    assert app.live.waiting
+    press(pygame.K_SPACE)
+    frames(app, 1)
+    assert not app.live.waiting
 
 
 def human_xy(app: App) -> np.ndarray:
@@ -87,9 +96,12 @@ def test_the_person_walks_with_the_keys(app_factory) -> None:  # type: ignore[no
 
 def test_controller_switch_starts_a_new_recorded_trial(app_factory, tmp_path) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="straight")
+    start(app)
     frames(app, 5)
     assert app.live.cycle[:3] == ["straight", "icmpc", "vanilla"]
     press(pygame.K_c)
+    frames(app, 1)
+    start(app)
     frames(app, 5)
     assert app.live.robot == "icmpc" and app.live.trial_no == 2
     assert app.live.tick is not None and "posterior" in app.live.tick.info
@@ -106,6 +118,7 @@ def test_controller_switch_starts_a_new_recorded_trial(app_factory, tmp_path) ->
 
 def test_pause_single_step_and_slow_motion(app_factory) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="stop")
+    start(app)
     frames(app, 3)
     press(pygame.K_SPACE)
     frames(app, 1)
@@ -125,18 +138,28 @@ def test_pause_single_step_and_slow_motion(app_factory) -> None:  # type: ignore
 
 def test_reset_and_next_start(app_factory, tmp_path) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="stop")
+    start(app)
     frames(app, 10)
+    press(pygame.K_SPACE)  # paused
+    frames(app, 1)
     press(pygame.K_n)
     frames(app, 1)
-    assert app.live.start == "behind" and app.live.trial_no == 2 and app.live.tick.i <= 1
+    assert app.live.start == "behind" and app.live.trial_no == 2 and app.live.tick.i == 0
+    assert app.live.waiting and not app.paused and app.state().startswith("waiting")
+    start(app)
+    press(pygame.K_SPACE)  # paused again: R clears it
+    frames(app, 1)
     press(pygame.K_r)
     frames(app, 1)
-    assert app.live.start == "behind" and app.live.trial_no == 3
-    assert len(run_dirs(tmp_path)) == 3
+    assert app.live.start == "behind" and app.live.trial_no == 3 and not app.paused
+    frames(app, 30)  # nobody moves: the trial waits, nothing simulated, nothing recorded
+    assert app.live.waiting and app.live.tick.i == 0
+    assert len(run_dirs(tmp_path)) == 2
 
 
 def test_each_overlay_draws_where_it_should(app_factory) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="icmpc", overlays=Overlays(False, False, None, False))
+    start(app)
     frames(app, 8)
     app.paused = True
     cam, info = app.world.camera, app.live.tick.info
@@ -220,6 +243,7 @@ def test_teleop_drives_the_robot_with_ijkl(app_factory) -> None:  # type: ignore
 
 def test_live_tuning_changes_the_planner_and_is_recorded(app_factory, tmp_path) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="icmpc")
+    start(app)
     frames(app, 2)
     press(pygame.K_EQUALS)  # w_ent + 0.25
     press(pygame.K_t)
@@ -231,13 +255,18 @@ def test_live_tuning_changes_the_planner_and_is_recorded(app_factory, tmp_path) 
     assert cfg.w_ent == pytest.approx(1.25) and cfg.samples == 50
     assert app.live.agent.inner.mppi.K == 50
     press(pygame.K_r)  # the tuning carries over to the next trial
+    frames(app, 1)
+    start(app)
     frames(app, 2)
     assert app.live.agent.config.w_ent == pytest.approx(1.25)
     app.close()
-    lines = (run_dirs(tmp_path)[0] / "ticks.jsonl").read_text().splitlines()
-    rows = [json.loads(line) for line in lines]
-    tuned = [r["agent"]["tune_w_ent"] for r in rows if "agent" in r]
-    assert tuned[0] == pytest.approx(1.0) and tuned[-1] == pytest.approx(1.25)
+    first, second = run_dirs(tmp_path)[:2]
+    rows = [json.loads(line) for line in (first / "ticks.jsonl").read_text().splitlines()]
+    tuned = [r["agent"] for r in rows if any(k.startswith("tune_") for k in r.get("agent", {}))]
+    assert len(tuned) == 1  # recorded once, at the plan where the change took effect
+    assert tuned[0]["tune_w_ent"] == pytest.approx(1.25) and tuned[0]["tune_samples"] == 50
+    for run in (first, second):  # the re-simulation applies them at the same plan
+        assert main(["check", str(run)]) == 0
 
 
 def test_vanilla_keeps_its_entropy_weight_at_zero(app_factory) -> None:  # type: ignore[no-untyped-def]
@@ -251,6 +280,7 @@ def test_vanilla_keeps_its_entropy_weight_at_zero(app_factory) -> None:  # type:
 
 def test_the_outcome_appears_and_is_logged(app_factory) -> None:  # type: ignore[no-untyped-def]
     app = app_factory(robot="stop", max_time=0.25)
+    start(app)
     frames(app, 20)
     assert app.live.runner.done and app.live.runner.outcome.kind == "timeout"
     assert app.live.trials and "timeout" in app.live.trials[-1][0] and not app.live.trials[-1][1]
@@ -280,7 +310,7 @@ def test_play_screenshot_is_not_blank(tmp_path: Path) -> None:
     assert code == 0 and shot.exists()
     img = pygame.surfarray.array3d(pygame.image.load(str(shot))).reshape(-1, 3)
     assert len(np.unique(img, axis=0)) > 50 and img.std() > 20
-    assert len(run_dirs(tmp_path / "rec")) == 1
+    assert not (tmp_path / "rec").exists()  # nobody moved: the trial waited, unrecorded
 
 
 def test_bad_start_is_a_one_line_error(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
@@ -367,3 +397,20 @@ def test_random_keys_and_clicks_never_break_the_app(app_factory, scene: str, rob
             pygame.event.post(pygame.event.Event(pygame.MOUSEWHEEL, x=0, y=1, flipped=False))
         assert app.frame()
     assert app.live.tick is not None  # still running a trial
+
+
+def test_help_pauses_and_the_state_is_always_on_screen(app_factory) -> None:  # type: ignore[no-untyped-def]
+    app = app_factory(robot="stop")
+    frames(app, 3)
+    assert app.state() == "waiting: walk or press Space" and app.live.tick.i == 0
+    start(app)
+    frames(app, 5)
+    assert app.state() == "running"
+    press(pygame.K_h)
+    frames(app, 1)
+    i = app.live.tick.i
+    frames(app, 10)
+    assert app.live.tick.i == i and app.state() == "paused while the help is open"
+    press(pygame.K_ESCAPE)  # closes the help: the trial goes on
+    frames(app, 5)
+    assert app.live.tick.i > i and app.state() == "running"
