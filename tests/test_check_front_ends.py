@@ -13,9 +13,9 @@ from agents.spec import TrialSpec
 from agents.stretch.session import build_robot_session
 from sandbox.app import App, AppOptions
 from sandbox.cli import main
-from sandbox.pilot.study_file import parse_study
 from sandbox.pilot.run import run_auto
 from sandbox.pilot.session import Session
+from sandbox.pilot.study_file import parse_study
 from sandbox.ui.tour import PAGES, Tour
 
 SHORT_STUDY = """

@@ -38,9 +38,61 @@ class Page:
     compare: str | None = None
 
 
+def vrnn_available() -> bool:
+    """True when the VRNN's checkpoint is found (`COTRANSPORT_VRNN_CHECKPOINT`, or the
+    `vrnn.checkpoint` default): the demo's VRNN page then runs the VRNN."""
+    from agents.config import ConfigError
+    from agents.vrnn.settings import VrnnConfig, checkpoint_path
+
+    try:
+        path, _ = checkpoint_path(VrnnConfig())
+    except ConfigError:
+        return False
+    return path.is_file()
+
+
+VRNN_BODY = (
+    "The paper's third robot: a network (VRNN, Ng et al. 2023) trained on people carrying "
+    "together in a 2-D game samples 16 futures of the stick from its last 2 s (pale lines) "
+    "and keeps the best-scoring one (brown), which the robot's MPPI then follows. It models "
+    "no belief and gives no signal: the chosen path can flip side from one plan to the next "
+    "as the samples change, and nothing in its cost keeps the robot itself off the box. In "
+    "the study it was the fastest when it worked and succeeded half as often; people called "
+    "it unpredictable."
+)
+
+
+def vrnn_page() -> Page:
+    """The VRNN page: the VRNN when its checkpoint is found, else a still robot and a caption
+    saying how to show it."""
+    if vrnn_available():
+        return Page(
+            "7/9  VRNN: a learned path, no conversation",
+            VRNN_BODY,
+            robot="vrnn",
+            human="responsive",
+            start="side",
+            belief=False,
+            planner=True,
+        )
+    missing = (
+        " (This page runs the VRNN when the authors' checkpoint is found: set "
+        "COTRANSPORT_VRNN_CHECKPOINT=PATH/model.ckpt, see the README. Here the robot stands "
+        "still.)"
+    )
+    return Page(
+        "7/9  VRNN: a learned path, no conversation",
+        VRNN_BODY + missing,
+        robot="stop",
+        human="committed:left",
+        start="side",
+        belief=False,
+    )
+
+
 PAGES: tuple[Page, ...] = (
     Page(
-        "1/8  Carrying a stick together",
+        "1/9  Carrying a stick together",
         "A person (pink) and a Hello Robot Stretch (dark, yellow nose) carry a stick (orange) to "
         "the green goal. A box (red) stands in the way. They can pass it on the LEFT (blue, the "
         "+x side) or on the RIGHT (orange). Nobody says which: the robot has to read it from how "
@@ -48,7 +100,7 @@ PAGES: tuple[Page, ...] = (
         belief=False,
     ),
     Page(
-        "2/8  The prior: where the stick is",
+        "2/9  The prior: where the stick is",
         "The colour map is the prior P(LEFT | p): how likely LEFT is, judged only from where the "
         "stick's centre p is (the key at the top left). Straight behind the box both sides are "
         "equally likely (mid blue); once the stick is beside the box, the side it is on is "
@@ -56,7 +108,7 @@ PAGES: tuple[Page, ...] = (
         model=0,
     ),
     Page(
-        "3/8  The likelihood: how the stick moves",
+        "3/9  The likelihood: how the stick moves",
         "The arrows show the most likely way to move at each spot if the team goes LEFT: veer "
         "past the box on its left, then head for the goal. Moving along an arrow is evidence for "
         "LEFT. Multiplying prior and likelihood of both partners' motions gives the posterior, "
@@ -64,13 +116,13 @@ PAGES: tuple[Page, ...] = (
         model=0,
     ),
     Page(
-        "4/8  Entropy: how unsure the robot is",
+        "4/9  Entropy: how unsure the robot is",
         "Entropy measures the uncertainty of the belief in bits: 1 bit is a coin flip, 0 bits "
         "is certainty. The trace in the panel scrolls with time. Watch it fall as the team "
         "commits to a side and passes the box.",
     ),
     Page(
-        "5/8  Vanilla-MPC: avoid the box, reach the goal",
+        "5/9  Vanilla-MPC: avoid the box, reach the goal",
         "Vanilla-MPC plans with two costs only: keep clear of the box and end near the goal. "
         "Grey and green lines are sampled plans (green = cheap), black is the chosen plan, the "
         "dotted line is the person's predicted path (a dot per plan step). It heads straight "
@@ -79,7 +131,7 @@ PAGES: tuple[Page, ...] = (
         planner=True,
     ),
     Page(
-        "6/8  IC-MPC and Vanilla-MPC side by side",
+        "6/9  IC-MPC and Vanilla-MPC side by side",
         "Two teams at once, with the same undecided partner (a simulated person who watches the "
         "robot and commits once it is confident), start and seed. IC-MPC (left half) adds the "
         "belief's entropy to the cost of every plan, so it steps to one side early and its "
@@ -90,8 +142,9 @@ PAGES: tuple[Page, ...] = (
         start="side",
         compare="vanilla",
     ),
+    vrnn_page(),
     Page(
-        "7/8  Tuning the robot",
+        "8/9  Tuning the robot",
         "The Live tuning section of the panel (4 hides it) lists the planner's parameters: T "
         "picks one, - and + change it. A larger w_ent makes the robot commit earlier, a larger "
         "w_obs or clearance keeps it further from the box, more samples K give smoother plans. "
@@ -103,7 +156,7 @@ PAGES: tuple[Page, ...] = (
         tuning=True,
     ),
     Page(
-        "8/8  Your turn",
+        "9/9  Your turn",
         "You are the person now: W A S D or the arrow keys walk (Shift: slowly), or use a "
         "gamepad. The robot runs IC-MPC. C switches its controller, N the start, R resets, "
         "H lists every key. Press Enter to close this caption.",
