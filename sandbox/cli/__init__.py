@@ -16,6 +16,7 @@ from agents.recording import RecordingError
 from agents.registry import UnknownNameError
 from agents.stretch.mocap import MocapError
 from sandbox.cli.common import OneLineParser, UsageError
+from sandbox.simstudy.engine import EngineError
 from scenes.toml_table import TableError
 
 __all__ = ["COMMANDS", "USER_ERRORS", "UsageError", "build_parser", "main"]
@@ -33,10 +34,12 @@ COMMANDS: dict[str, str] = {
     "robot": "sandbox.cli.robot",
     "export": "sandbox.cli.export",
     "import": "sandbox.cli.import_bag",
+    # "sweep"
 }
 # bad input (a scene, study or session file, a setting, a name, a recording) and motion
-# capture that cannot be reached (a tracked person): one line, exit 2
-USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError)
+# capture or a Ray cluster that cannot be reached (a tracked person, --engine ray): one line,
+# exit 2
+USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError, EngineError)
 
 
 def build_parser() -> argparse.ArgumentParser:

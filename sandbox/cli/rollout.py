@@ -13,6 +13,7 @@ from sandbox.cli.common import (
     run_interruptible,
     spec_from_args,
 )
+from sandbox.cli.engines import add_engine_arguments, engine_from_args
 
 if TYPE_CHECKING:
     from agents.runner import EpisodeResult
@@ -37,6 +38,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--jobs", type=jobs, default=0, help="worker processes (default, or 0: one per core)"
     )
+    add_engine_arguments(p)
 
 
 def summary(result: EpisodeResult, spec: TrialSpec) -> dict[str, Any]:
@@ -91,7 +93,9 @@ def run(args: argparse.Namespace) -> int:
         if args.trials < 1:
             raise UsageError(f"--trials: expected at least 1, got {args.trials}")
         check_trial_starts(spec)
-        return run_rollout_batch(spec, args.trials, args.jobs or default_jobs(), args.json)
+        engine = engine_from_args(args)
+        n_jobs = args.jobs or default_jobs(engine)
+        return run_rollout_batch(spec, args.trials, n_jobs, args.json, engine)
     result = run_interruptible(build_trial(spec))
     if result is None:
         return 130

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sandbox.cli.common import add_settings_arguments, jobs, positive_float, recordings_folder, seed
+from sandbox.cli.engines import add_engine_arguments, engine_from_args
 
 if TYPE_CHECKING:
     from sandbox.simstudy.study import StudyConfig
@@ -48,6 +49,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--resume", action="store_true", help="continue a study in DIR; finished trials are kept"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_arguments(p)
     add_settings_arguments(p, " for every trial")
 
 
@@ -76,10 +78,18 @@ def run(args: argparse.Namespace) -> int:
     )
     cfg = StudyConfig(trial, robots, args.participants, args.seed, starts)
     _check_trial(cfg)
+    engine = engine_from_args(args)
     recordings_folder(args.out)
-    n_jobs = args.jobs if args.jobs > 0 else default_jobs()
+    n_jobs = args.jobs if args.jobs > 0 else default_jobs(engine)
     try:
-        run = run_study(cfg, args.out, jobs=n_jobs, resume=args.resume, progress=not args.quiet)
+        run = run_study(
+            cfg,
+            args.out,
+            jobs=n_jobs,
+            resume=args.resume,
+            progress=not args.quiet,
+            engine=engine,
+        )
     except StudyError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:

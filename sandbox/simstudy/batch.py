@@ -19,10 +19,16 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, replace
-from typing import IO, Any
+from typing import TYPE_CHECKING, Any
 
 from agents.spec import TrialSpec
 from sandbox.analysis.rows import TrialRow
+from sandbox.simstudy.progress import Progress, clock
+
+if TYPE_CHECKING:
+    from sandbox.simstudy.engine import RayEngine
+
+__all__ = ["Progress", "TrialJob", "clock", "run_batch", "run_job"]
 
 Row = TrialRow
 
@@ -128,56 +134,23 @@ def run_job(job: TrialJob) -> Row:
     return row
 
 
-class Progress:
-    """A one-line progress bar on a stream (redrawn with \\r on a terminal, else sparse lines)."""
-
-    def __init__(self, total: int, stream: IO[str] | None = None, label: str = "trials") -> None:
-        self.total, self.label = total, label
-        self.stream = stream if stream is not None else sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.done, self.failed = 0, 0
-        self.t0 = time.perf_counter()
-        self._last_line = -1
-
-    def update(self, row: Row) -> None:
-        """Count one finished trial and redraw."""
-        self.done += 1
-        self.failed += row.get("outcome") == "error"
-        elapsed = time.perf_counter() - self.t0
-        rate = self.done / elapsed if elapsed > 0 else 0.0
-        eta = (self.total - self.done) / rate if rate > 0 else math.inf
-        width = 28
-        filled = int(width * self.done / max(self.total, 1))
-        bar = "#" * filled + "." * (width - filled)
-        text = (
-            f"[{bar}] {self.done}/{self.total} {self.label}  {rate:.2f}/s  "
-            f"elapsed {elapsed:.0f} s  eta {eta:.0f} s"
-            + (f"  errors {self.failed}" if self.failed else "")
-        )
-        if self.tty:
-            self.stream.write("\r" + text)
-            if self.done == self.total:
-                self.stream.write("\n")
-        else:
-            step = max(1, self.total // 10)
-            if self.done == self.total or self.done // step != self._last_line:
-                self._last_line = self.done // step
-                self.stream.write(text + "\n")
-        self.stream.flush()
-
-
 def run_batch(
     jobs: Sequence[TrialJob],
     n_jobs: int = 1,
     *,
     on_row: Callable[[Row], None] | None = None,
+    engine: RayEngine | None = None,
 ) -> list[Row]:
-    """Run `jobs` on `n_jobs` processes; rows come back in job order.
+    """Run `jobs` on `n_jobs` processes (or on `engine`); rows come back in job order.
 
     `on_row` is called in this process as each trial finishes (progress bars, live output).
-    With `n_jobs == 1` everything runs here, without a pool. Ctrl-C stops the pool; trials
-    already finished keep their recordings (a study can then `--resume`).
+    With `n_jobs == 1` everything runs here, without a pool. With a `RayEngine` the trials are
+    Ray tasks, at most `n_jobs` at once (0: every CPU of the cluster), and their recordings are
+    written here (`sandbox.simstudy.engine`). Ctrl-C stops the pool; trials already finished
+    keep their recordings (a study can then `--resume`).
     """
+    if engine is not None:
+        return engine.run(jobs, n_jobs, on_row)
     rows: list[Row | None] = [None] * len(jobs)
     if n_jobs <= 1 or len(jobs) <= 1:
         for i, job in enumerate(jobs):
@@ -214,10 +187,12 @@ def rollout_jobs(spec: TrialSpec, n: int, stamp: str) -> list[TrialJob]:
     ]
 
 
-def default_jobs() -> int:
-    """All cores."""
+def default_jobs(engine: RayEngine | None = None) -> int:
+    """All cores (of the Ray cluster, with a `RayEngine`)."""
     import os
 
+    if engine is not None:
+        return engine.cpus()
     return max(
         1,
         len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1),
@@ -274,8 +249,11 @@ def summary_table(rows: Sequence[Row], wall_s: float, jobs: int) -> str:
     return "\n".join(lines)
 
 
-def run_rollout_batch(spec: TrialSpec, trials: int, jobs: int, as_json: bool) -> int:
-    """`rollout --trials N --jobs J`: run, print one JSON line per trial or a summary table."""
+def run_rollout_batch(
+    spec: TrialSpec, trials: int, jobs: int, as_json: bool, engine: RayEngine | None = None
+) -> int:
+    """`rollout --trials N --jobs J [--engine ray]`: run, print one JSON line per trial or a
+    summary table."""
     import json
     from datetime import datetime
 
@@ -284,6 +262,8 @@ def run_rollout_batch(spec: TrialSpec, trials: int, jobs: int, as_json: bool) ->
     build_trial(replace(spec, out=None))  # fail early on a bad name, scene or setting
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     jobs_list = rollout_jobs(spec, trials, stamp)
+    if engine is not None:
+        engine.start()  # before the clock starts: joining a cluster is not trial time
     bar = Progress(len(jobs_list))
 
     def on_row(row: Row) -> None:
@@ -293,7 +273,7 @@ def run_rollout_batch(spec: TrialSpec, trials: int, jobs: int, as_json: bool) ->
 
     t0 = time.perf_counter()
     try:
-        rows = run_batch(jobs_list, jobs, on_row=on_row)
+        rows = run_batch(jobs_list, jobs, on_row=on_row, engine=engine)
     except KeyboardInterrupt:
         print(f"\ninterrupted after {bar.done} of {len(jobs_list)} trials", file=sys.stderr)
         return 130

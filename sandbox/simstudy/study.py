@@ -29,7 +29,7 @@ import math
 import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,6 +37,9 @@ from agents.spec import TrialSpec
 from sandbox.analysis import StudyError
 from sandbox.analysis.design import condition_order, trial_seed
 from sandbox.analysis.rows import TrialRow
+
+if TYPE_CHECKING:
+    from sandbox.simstudy.engine import RayEngine
 
 PLAN_VERSION = 1
 
@@ -254,9 +257,18 @@ class StudyRun:
 
 
 def run_study(
-    cfg: StudyConfig, out: str | Path, *, jobs: int = 1, resume: bool = False, progress: bool = True
+    cfg: StudyConfig,
+    out: str | Path,
+    *,
+    jobs: int = 1,
+    resume: bool = False,
+    progress: bool = True,
+    engine: RayEngine | None = None,
 ) -> StudyRun:
     """Plan (or resume) the study in `out`, run the unfinished trials, analyse every trial.
+
+    With a `RayEngine` the trials run as Ray tasks and come back with their recordings; the
+    finished ones of a resumed study are analysed here.
 
     Raises:
         StudyError: `out` holds another study, or `--resume` without a plan.
@@ -290,7 +302,7 @@ def run_study(
     bar = Progress(len(todo), label="trials") if progress and todo else None
     run_jobs = [TrialJob(spec_for(cfg, t, trials_dir), t.key, series=True) for t in todo]
     t_run = time.perf_counter()
-    rows = run_batch(run_jobs, jobs, on_row=bar.update if bar else None)
+    rows = run_batch(run_jobs, jobs, on_row=bar.update if bar else None, engine=engine)
     run_wall = time.perf_counter() - t_run
     again = [
         TrialJob(
@@ -302,7 +314,7 @@ def run_study(
         )
         for t in done
     ]
-    rows += run_batch(again, jobs)
+    rows += run_batch(again, jobs if engine is None else 1)
     by_key = {r["key"]: r for r in rows}
     ordered = []
     for t in trials:
