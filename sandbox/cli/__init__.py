@@ -34,7 +34,7 @@ COMMANDS: dict[str, str] = {
     "robot": "sandbox.cli.robot",
     "export": "sandbox.cli.export",
     "import": "sandbox.cli.import_bag",
-    # "sweep"
+    "sweep": "sandbox.cli.sweep",
 }
 # bad input (a scene, study or session file, a setting, a name, a recording) and motion
 # capture or a Ray cluster that cannot be reached (a tracked person, --engine ray): one line,

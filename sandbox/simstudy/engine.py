@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import socket
 import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import replace
@@ -104,6 +105,29 @@ def write_run(root: str | Path, name: str, files: RunFiles) -> Path:
     return target
 
 
+def probe(address: str, label: str = "", timeout_s: float = 5.0) -> None:
+    """Refuse at once a `HOST:PORT` (or `ray://HOST:PORT`) where nothing listens, instead of
+    letting Ray retry for minutes; `auto` is left to Ray.
+
+    Raises:
+        EngineError: not `auto` or HOST:PORT, or nothing answers within `timeout_s` s.
+    """
+    label = label or f"--address {address}"
+    if address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise EngineError(f"{label}: expected auto or HOST:PORT")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        raise EngineError(
+            f"{label}: no Ray cluster answers there ({why}); start one with "
+            "`ray start --head` or check RAY_ADDRESS"
+        ) from None
+
+
 def _error_row(job: TrialJob, cause: str) -> TrialRow:
     return {"key": job.key, "seed": job.spec.seed, "outcome": "error", "cause": cause}
 
@@ -130,21 +154,25 @@ class RayEngine:
         if ray.is_initialized():
             return self
         address = self.address or os.environ.get("RAY_ADDRESS") or None
+        label = f"--address {address}" if self.address else f"RAY_ADDRESS={address}"
+        if address is not None:
+            probe(address, label)
         kwargs: dict[str, Any] = {
             "runtime_env": {"py_modules": project_modules(), "excludes": ["__pycache__"]},
             "log_to_driver": False,
             "logging_level": "ERROR",
         }
-        if address is None:
-            kwargs.update({"include_dashboard": False, **self.init_kwargs})
+        if address is None:  # a local Ray, on the loopback interface only
+            kwargs.update(
+                {"include_dashboard": False, "_node_ip_address": "127.0.0.1", **self.init_kwargs}
+            )
         try:
             ray.init(address=address, **kwargs)
         except Exception as exc:  # ConnectionError, TimeoutError, ValueError from Ray
-            where = address or "a local Ray"
+            where = label if address else "--engine ray"
             text = " ".join(str(exc).split())[:200]
             raise EngineError(
-                f"--address {where}: cannot start or reach a Ray cluster ({type(exc).__name__}: "
-                f"{text})"
+                f"{where}: cannot start or reach a Ray cluster ({type(exc).__name__}: {text})"
             ) from None
         self.started_here = True
         return self

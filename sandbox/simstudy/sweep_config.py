@@ -54,10 +54,12 @@ ROBOT_ONLY = ("stretch", "mocap")  # sections read only on the real robot
 
 @dataclass(frozen=True)
 class GridAxis:
-    """One axis of the grid: `SECTION.KEY` and its values (TOML values or strings)."""
+    """One axis of the grid: `SECTION.KEY`, its values (TOML values or strings) and where it
+    was given (`--grid` or the sweep file; empty: the sweep's source)."""
 
     key: str
     values: tuple[Any, ...]
+    source: str = ""
 
     @property
     def section(self) -> str:
@@ -128,7 +130,7 @@ def grid_from_options(options: Sequence[str]) -> list[GridAxis]:
                 "--grid", item, "SECTION.KEY=V1,V2,..., e.g. icmpc.w_ent=0,0.5,1", None
             )
         parts = values.split(";") if ";" in values else values.split(",")
-        axes.append(GridAxis(key, tuple(p.strip() for p in parts if p.strip())))
+        axes.append(GridAxis(key, tuple(p.strip() for p in parts if p.strip()), "--grid"))
     return axes
 
 
@@ -180,7 +182,7 @@ def _check_axis(cfg: SweepConfig, axis: GridAxis, seen: set[str]) -> None:
     from agents.registry import SECTIONS, split_spec
     from scenes.toml_table import did_you_mean
 
-    src, key = cfg.source, axis.key
+    src, key = axis.source or cfg.source, axis.key
     if key in seen:
         raise StudyError.saying(src, key, "gridded twice; give each key one list of values")
     seen.add(key)
@@ -228,7 +230,7 @@ def _typed(cfg: SweepConfig, cells: list[Cell]) -> SweepConfig:
                 raise StudyError.saying(cfg.source, _where(cell), str(exc)) from None
             typed[axis.key][json.dumps(_plain(raw))] = _plain(value)
     grid = tuple(
-        GridAxis(a.key, tuple(typed[a.key][json.dumps(_plain(v))] for v in a.values))
+        GridAxis(a.key, tuple(typed[a.key][json.dumps(_plain(v))] for v in a.values), a.source)
         for a in cfg.grid
     )
     return SweepConfig(cfg.study, cfg.seeds, grid, cfg.source)
