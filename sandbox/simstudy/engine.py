@@ -150,13 +150,13 @@ class RayEngine:
 
     def start(self) -> RayEngine:
         """Import Ray and join (or start) the cluster; reuses a session already started."""
-        ray = self.ray = _import_ray()
-        if ray.is_initialized():
-            return self
         address = self.address or os.environ.get("RAY_ADDRESS") or None
         label = f"--address {address}" if self.address else f"RAY_ADDRESS={address}"
         if address is not None:
             probe(address, label)
+        ray = self.ray = _import_ray()
+        if ray.is_initialized():
+            return self
         kwargs: dict[str, Any] = {
             "runtime_env": {"py_modules": project_modules(), "excludes": ["__pycache__"]},
             "log_to_driver": False,
@@ -175,6 +175,10 @@ class RayEngine:
                 f"{where}: cannot start or reach a Ray cluster ({type(exc).__name__}: {text})"
             ) from None
         self.started_here = True
+        # Ray prints its notices of dead workers to stdout, where `rollout --json` writes its
+        # rows; a death is a retry here, or an "error" row once the retries are spent
+        if hasattr(ray, "_private") and hasattr(ray._private.worker, "_worker_logs_enabled"):
+            ray._private.worker._worker_logs_enabled = False
         return self
 
     def cpus(self) -> int:
