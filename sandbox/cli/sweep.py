@@ -115,11 +115,12 @@ def _check_first_trials(cfg: Any) -> None:
     """Build and start each robot's first trial of the first cell: a robot that refuses the
     scene is one line before the sweep starts."""
     from sandbox.cli.study import _check_trial
+    from sandbox.simstudy.study import StudyConfig
     from sandbox.simstudy.sweep_config import cells_of
 
     first = cells_of(cfg)[0]
     trial = cfg.study.trial.but(overrides=first.overrides(cfg.study.trial.overrides))
-    _check_trial(cfg.study.__class__(trial, cfg.study.robots, 1, cfg.seeds[0], cfg.study.starts))
+    _check_trial(StudyConfig(trial, cfg.study.robots, 1, cfg.seeds[0], cfg.study.starts))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -3,7 +3,8 @@
 `--engine local` runs trials in `sandbox.simstudy.batch.run_batch`'s pool of spawned
 processes, each writing its recording into the folder itself. `--engine ray` makes every trial
 a Ray task (`RayEngine`): the task runs the trial into a temporary folder on its worker, reads
-the run directory back as bytes and returns them with the trial's row, and the driver alone
+the run directory back as bytes (zlib-compressed) and returns them with the trial's row, and
+the driver alone
 writes the recording under the study's folder, so the workers need no shared file system.
 
 Joining: `ray.init(address=...)` with `--address` (`auto`: the cluster this machine belongs to;
@@ -23,6 +24,7 @@ import os
 import shutil
 import socket
 import tempfile
+import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -36,6 +38,7 @@ __all__ = ["ENGINES", "RETRIES", "EngineError", "RayEngine", "make_engine", "wri
 
 ENGINES = ("local", "ray")
 RETRIES = 3  # Ray retries of a trial whose worker died (Ray's max_retries)
+COMPRESSION = 1  # zlib level of the recordings sent back (ticks.jsonl shrinks about 3x)
 PREFETCH = 2  # tasks submitted per concurrent trial, so a worker never waits for the next
 RunFiles = dict[str, bytes]
 
@@ -60,11 +63,12 @@ def project_modules() -> list[str]:
     import sandbox
     import scenes
 
-    return [str(Path(m.__file__).resolve().parent) for m in (agents, scenes, sandbox)]
+    return [str(Path(str(m.__file__)).resolve().parent) for m in (agents, scenes, sandbox)]
 
 
 def remote_trial(job: TrialJob, task: Callable[[TrialJob], TrialRow] | None = None) -> Any:
-    """The body of a Ray task: run `job` into a temporary folder, return (row, run files).
+    """The body of a Ray task: run `job` into a temporary folder, return (row, run files, each
+    file's bytes zlib-compressed).
 
     The row's `recording` is left as the worker's path; the driver replaces it with where it
     writes the files. `task` runs the job (default `batch.run_job`; tests pass a wrapper).
@@ -79,7 +83,9 @@ def remote_trial(job: TrialJob, task: Callable[[TrialJob], TrialRow] | None = No
         files: RunFiles = {}
         rec = row.get("recording")
         if rec and Path(rec).is_dir():
-            files = {f.name: f.read_bytes() for f in sorted(Path(rec).iterdir()) if f.is_file()}
+            for f in sorted(Path(rec).iterdir()):
+                if f.is_file():  # zlib level 1: a third of the bytes for ~1 % of a trial's time
+                    files[f.name] = zlib.compress(f.read_bytes(), COMPRESSION)
     return row, files
 
 
@@ -239,7 +245,8 @@ class RayEngine:
         if files:
             assert job.spec.out is not None
             self.returned_bytes += sum(len(b) for b in files.values())
-            row["recording"] = str(write_run(job.spec.out, job.spec.name or job.key, files))
+            plain = {name: zlib.decompress(data) for name, data in files.items()}
+            row["recording"] = str(write_run(job.spec.out, job.spec.name or job.key, plain))
         elif not job.analyse_only and row.get("recording"):
             row["recording"] = None  # the worker's folder is gone
         return row

@@ -126,6 +126,8 @@ def _heat_maps(plt, grid, cells, robots, key, ylabel, scale):  # type: ignore[no
                     fontsize=7,
                     color="w" if mean < 0.5 * (lo + hi) else "k",
                 )
+        if not np.isfinite(m[..., 0]).any():
+            ax.text(0.5, 0.5, "no trial to average", ha="center", transform=ax.transAxes)
         ax.set_xticks(range(len(cols)), [_text(v) for v in cols])
         ax.set_yticks(range(len(rows)), [_text(v) for v in rows])
         ax.set_xlabel(grid[1].key)
