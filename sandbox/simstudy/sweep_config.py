@@ -8,12 +8,12 @@ A grid axis is a settings key `SECTION.KEY` (any `--set` section of `agents.regi
 with a list of values; the cells are every combination (the first axis varies slowest).
 Which trials a setting reaches:
 
-* A robot's section (`icmpc`, `vanilla`, `straight`, `teleop`) is read by that robot alone:
-  `icmpc.w_ent` changes the icmpc condition only, and `vanilla` keeps reading its own
-  `vanilla` section. A trial's recording holds only the robot sections of its own robot. The
-  trials that the grid leaves unchanged (the vanilla trials of a grid over `icmpc.*`) are the
-  same trial in every cell: they run once and every cell shares the recording (hard links).
-  A robot section that no robot of the sweep reads is refused.
+* A robot's section (a section named as a robot: `icmpc`, `vanilla`, `straight`, ...) is read
+  by that robot alone: `icmpc.w_ent` changes the icmpc condition only, and `vanilla` keeps
+  reading its own `vanilla` section. A trial's recording holds only the robot sections of its
+  own robot. The trials that the grid leaves unchanged (the vanilla trials of a grid over
+  `icmpc.*`) are the same trial in every cell: they run once and every cell shares the
+  recording (hard links). A robot section that no robot of the sweep reads is refused.
 * `population.*` sets the simulated population's mix (`p_committed`, `p_switcher`,
   `p_hesitant`) or its ranges (`speed = [0.5, 0.9]`) for every condition alike, so the
   conditions meet the same people within a cell; it needs `--human population`.
