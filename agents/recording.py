@@ -162,7 +162,7 @@ class RunRecorder:
         assert self.path is not None
         tmp = self.path / "meta.json.tmp"
         tmp.write_text(
-            json.dumps(self._meta, indent=1, default=_json_default) + "\n", encoding="utf-8"
+            json.dumps(self._meta, indent=1, default=json_default) + "\n", encoding="utf-8"
         )
         os.replace(tmp, self.path / "meta.json")
 
@@ -221,8 +221,22 @@ class RunRecorder:
             return None
         template, n_values, skip = plan
         cmd, hum, obs = tick.robot_cmd, tick.human_cmd, tick.obs
-        vals: list[Any] = [tick.i, round(tick.t, 9), *obs.as_row()]
-        vals += (cmd.v, cmd.omega, hum.vx, hum.vy, int(tick.decided))
+        vals: list[Any] = [  # Observation.as_row() order
+            tick.i,
+            round(tick.t, 9),
+            *obs.tf_map_robot,
+            *obs.v_robot,
+            obs.wrist_yaw,
+            *obs.tf_map_human,
+            *obs.v_map_human,
+            obs.odom_age,
+            obs.mocap_age,
+            cmd.v,
+            cmd.omega,
+            hum.vx,
+            hum.vy,
+            int(tick.decided),
+        ]
         for k, v in truth.items():
             if type(v) is float:
                 vals.append(v)
@@ -288,7 +302,8 @@ class RunRecorder:
             self._write_meta()
 
 
-def _json_default(o: Any) -> Any:
+def json_default(o: Any) -> Any:
+    """JSON for the values a meta or an info dict holds (numpy, tuples, sets, paths)."""
     if isinstance(o, np.ndarray | np.generic):
         return o.tolist()
     if isinstance(o, tuple | set):

@@ -15,9 +15,9 @@ import pytest
 
 from agents.registry import HUMANS, make_human
 from sandbox.cli import main
-from sandbox.pilot.protocol import load_study
 from sandbox.pilot.run import run_auto
 from sandbox.pilot.session import Session
+from sandbox.pilot.study_file import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = """
@@ -189,7 +189,7 @@ def test_bad_names_and_files_exit_2_with_one_line(
     assert "participant: '../x': expected 1-64 letters" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "rec").exists()
     bad = tmp_path / "bad.toml"
-    bad.write_text("[conditions.a]\nrobot = 'vrnn'\n")
+    bad.write_text("[conditions.a]\nrobot = 'rrt'\n")
     assert main(["pilot", "--study", str(bad), "--participant", "P1", "--auto", "--out", out]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{bad}: conditions.a.robot: expected a robot name" in err

@@ -18,7 +18,7 @@ from agents.geometry import stick_pose_scalar
 from agents.types import Tick
 from sandbox.ui import draw
 from sandbox.ui.camera import Camera
-from sandbox.ui.model_map import ModelOverlay, model_for
+from sandbox.ui.model_map import MAP_ALPHA, ModelOverlay, colour_ramp, model_for
 from sandbox.ui.theme import STRATEGY_COLOURS, THEME, Colour, Fonts, Theme, lerp
 from scenes.model import Scene
 
@@ -82,6 +82,30 @@ def strategy_colour(i: int, n: int, theme: Theme = THEME) -> Colour:
     return STRATEGY_COLOURS[i % len(STRATEGY_COLOURS)]
 
 
+SIDE_NAMES = ("LEFT", "RIGHT")
+OPPOSITE = {"right": "left", "left": "right", "up": "down", "down": "up"}
+
+
+def strategy_name(k: int, m: int) -> str:
+    """The name of strategy `k` of `m` obstacles: LEFT / RIGHT for one, L,R,... for several."""
+    if m == 1:
+        return SIDE_NAMES[k]
+    return ",".join("LR"[(k >> (m - 1 - i)) & 1] for i in range(m))
+
+
+def left_on_screen(scene: Scene) -> str | None:
+    """Where the team's LEFT of the first obstacle is on screen ("right", "left", "up",
+    "down"): LEFT is the left side facing the goal from the obstacle, and the screen shows
+    map +x to the right and +y up. None without obstacles."""
+    if not scene.obstacles:
+        return None
+    d = np.asarray(scene.goal, float) - np.asarray(scene.obstacles[0].centre, float)
+    lx, ly = -d[1], d[0]  # R(+pi/2) of the direction to the goal
+    if abs(lx) >= abs(ly):
+        return "right" if lx > 0 else "left"
+    return "up" if ly > 0 else "down"
+
+
 def side_marginals(posterior: Sequence[float], m: int) -> np.ndarray:
     """P(RIGHT of obstacle i) `(m,)` from a posterior over the 2^m strategies."""
     p = np.asarray(posterior, dtype=float).reshape(-1)
@@ -130,10 +154,27 @@ class WorldRenderer:
         self._draw_floor(surf, scene, shifted)
         if model is not None:
             k = model[1]
-            self.model.draw(surf, shifted, scene, model[0], k, strategy_colour(k, n, self.theme))
+            colour = strategy_colour(k, n, self.theme)
+            self.model.draw(surf, shifted, scene, model[0], k, colour)
             self._draw_fixtures(surf, scene, shifted)
+            self._draw_model_key(surf, strategy_name(k, len(scene.obstacles)), colour)
         self._static, self._static_key = surf, key
         return surf
+
+    def _draw_model_key(self, surf: pygame.Surface, name: str, colour: Colour) -> None:
+        """The colour key of the prior map, top left: P(name) from 0 (white) to 1."""
+        th, small = self.theme, self.fonts.small
+        x, y, w, h = 14, 12, 150, 12
+        a = MAP_ALPHA / 255.0
+        for i in range(w):
+            c = colour_ramp(np.array(i / (w - 1)), colour)
+            mixed = tuple(int(f * (1 - a) + float(v) * a) for f, v in zip(th.floor, c, strict=True))
+            pygame.draw.line(surf, mixed, (x + i, y + 18), (x + i, y + 18 + h))
+        pygame.draw.rect(surf, th.panel_edge, (x, y + 18, w, h), 1)
+        surf.blit(self.fonts.render(small, f"prior P({name} | stick here)", th.text), (x, y))
+        for frac, text in ((0.0, "0"), (0.5, "0.5"), (1.0, "1")):
+            img = self.fonts.render(small, text, th.text)
+            surf.blit(img, (x + frac * w - frac * img.get_width(), y + 20 + h))
 
     def _draw_floor(self, surf: pygame.Surface, scene: Scene, cam: Camera) -> None:
         th, ws = self.theme, scene.workspace
@@ -220,9 +261,9 @@ class WorldRenderer:
                 info = tick.info
                 if ov.planner:
                     self._draw_planner(surf, cam, tick, info, view.plan_dt)
-                self._draw_team(surf, cam, scene, tick)
-                if ov.belief:
+                if ov.belief:  # under the team: the bodies stay visible when they pass
                     self._draw_belief(surf, cam, scene, info)
+                self._draw_team(surf, cam, scene, tick)
         finally:
             surf.set_clip(clip)
 
@@ -296,6 +337,7 @@ class WorldRenderer:
         self, surf: pygame.Surface, cam: Camera, tick: Tick, info: Mapping[str, Any], plan_dt: float
     ) -> None:
         th = self.theme
+        self._draw_prediction(surf, cam, info)
         ro = _array(info.get("rollouts_xy"), 3)
         if ro is not None and ro.shape[-1] == 2 and len(ro):
             costs = _array(info.get("rollout_costs"), 1)
@@ -329,6 +371,18 @@ class WorldRenderer:
                 draw.disc(surf, th.human_pred, (p[0], p[1]), 3)
             draw.ring(surf, th.human_pred, (px[-1][0], px[-1][1]), 6, 2)
 
+    def _draw_prediction(self, surf: pygame.Surface, cam: Camera, info: Mapping[str, Any]) -> None:
+        """A path predictor's candidate paths of the stick (pale) and the chosen one (the
+        VRNN's `candidates_xy`, `prediction_xy`), under the robot's rollouts and plan."""
+        th = self.theme
+        candidates = _array(info.get("candidates_xy"), 3)
+        for path in candidates if candidates is not None else ():
+            if path.shape[-1] == 2 and len(path) > 1 and np.all(np.isfinite(path)):
+                draw.polyline(surf, lerp(th.stick, th.floor, 0.7), cam.px_array(path), 1)
+        pred = _array(info.get("prediction_xy"), 2)
+        if pred is not None and pred.shape[-1] == 2 and len(pred) > 1 and np.all(np.isfinite(pred)):
+            draw.polyline(surf, th.stick_edge, cam.px_array(pred), 3)
+
     def _draw_belief(
         self, surf: pygame.Surface, cam: Camera, scene: Scene, info: Mapping[str, Any]
     ) -> None:
@@ -351,11 +405,17 @@ class WorldRenderer:
                 draw.disc(surf, lerp(col, self.theme.floor, 0.55), cam.px(*c), cam.length(0.16))
                 draw.disc(surf, col, cam.px(*c), r)
                 a = cam.px(*(c - n * 0.12))
-                b = cam.px(*(c + n * 0.12))
+                b = cam.px(*(c + n * 0.12))  # toward the goal: LEFT is on its left
                 draw.arrow(surf, self.theme.floor if p > 0.6 else col, a, b, 2, 7)
-                label = self.fonts.render(self.fonts.small, f"{100 * p:.0f}%", self.theme.text)
-                lp = cam.px(*(c + n * 0.27))  # under the marker, toward the goal
-                surf.blit(label, (lp[0] - label.get_width() / 2, lp[1] - label.get_height() / 2))
+                name = SIDE_NAMES[side] if m == 1 else f"{SIDE_NAMES[side]} {i + 1}"
+                text = f"{name} {100 * p:.0f}%"
+                label = self.fonts.render(self.fonts.small, text, self.theme.text)
+                lp = cam.px(*(c + normal * 0.2))  # beside the marker, away from the box
+                lw, lh = label.get_width(), label.get_height()
+                ox, oy = cam.px(*o)
+                x = lp[0] if lp[0] > ox + 1 else lp[0] - lw if lp[0] < ox - 1 else lp[0] - lw / 2
+                y = lp[1] - lh / 2 if abs(lp[0] - ox) > 1 else (lp[1] - lh if lp[1] < oy else lp[1])
+                surf.blit(label, (x, y))
 
 
 def _array(value: Any, ndim: int) -> np.ndarray | None:
