@@ -9,6 +9,7 @@ import functools
 import json
 import os
 import re
+import shutil
 import sys
 import threading
 import time
@@ -120,6 +121,7 @@ def _die_mid_trial(marker_dir: str, victims: tuple[str, ...], always: bool, job:
     deadline = time.monotonic() + 30.0
     while time.monotonic() < deadline and not list(Path(str(job.spec.out)).glob("*/ticks.jsonl")):
         time.sleep(0.005)
+    shutil.rmtree(str(job.spec.out), ignore_errors=True)  # the worker's folder: not left behind
     os._exit(1)
 
 
