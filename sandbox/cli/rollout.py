@@ -15,6 +15,7 @@ from sandbox.cli.common import (
     run_interruptible,
     spec_from_args,
 )
+from sandbox.cli.engines import add_engine_arguments, engine_from_args
 
 if TYPE_CHECKING:
     from agents.runner import EpisodeResult
@@ -45,6 +46,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--jobs", type=jobs, default=0, help="worker processes (default, or 0: one per core)"
     )
+    add_engine_arguments(p)
 
 
 def summary(
@@ -128,4 +130,6 @@ def run(args: argparse.Namespace) -> int:
 def _batch(spec: TrialSpec, args: argparse.Namespace) -> int:
     from sandbox.simstudy.batch import default_jobs, run_rollout_batch
 
-    return run_rollout_batch(spec, args.trials, args.jobs or default_jobs(), args.json)
+    engine = engine_from_args(args)
+    n_jobs = args.jobs or default_jobs(engine)
+    return run_rollout_batch(spec, args.trials, n_jobs, args.json, engine)
