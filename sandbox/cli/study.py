@@ -71,13 +71,13 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--participants: expected at least 1, got {args.participants}")
     if not args.max_time > 0:
         raise UsageError(f"--max-time: expected a positive duration in s, got {args.max_time}")
-    _check_names(robots, args.human)
+    check_names(robots, args.human)
     starts = tuple(s.strip() for s in (args.starts or "").split(",") if s.strip())
     trial = TrialSpec(
         scene=args.scene, human=args.human, max_time=args.max_time, overrides=overrides_from(args)
     )
     cfg = StudyConfig(trial, robots, args.participants, args.seed, starts)
-    _check_trial(cfg)
+    check_trial(cfg)
     engine = engine_from_args(args)
     recordings_folder(args.out)
     n_jobs = args.jobs if args.jobs > 0 else default_jobs(engine)
@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_names(robots: tuple[str, ...], human: str) -> None:
+def check_names(robots: tuple[str, ...], human: str) -> None:
     from agents.registry import check_name
 
     for r in robots:
@@ -112,7 +112,7 @@ def _check_names(robots: tuple[str, ...], human: str) -> None:
     check_name(human, "human")
 
 
-def _check_trial(cfg: StudyConfig) -> None:
+def check_trial(cfg: StudyConfig) -> None:
     """Build and start the first planned trial of each robot before the study starts, so that
     a bad setting (`--set committed.nope=1`, a trait the population draws) or a robot that
     refuses the scene (the reference profile with two obstacles) is one line and exit code 2,

@@ -64,7 +64,7 @@ def sweep_from_args(args: argparse.Namespace) -> Any:
     from agents.registry import check_sections, check_values
     from agents.spec import TrialSpec
     from sandbox.cli.common import UsageError, overrides_from
-    from sandbox.cli.study import _check_names
+    from sandbox.cli.study import check_names
     from sandbox.simstudy.study import StudyConfig
     from sandbox.simstudy.sweep_config import (
         SweepConfig,
@@ -89,7 +89,7 @@ def sweep_from_args(args: argparse.Namespace) -> Any:
     v.update({k: x for k, x in cli.items() if x is not None})
     if v["participants"] < 1:
         raise UsageError(f"--participants: expected at least 1, got {v['participants']}")
-    _check_names(v["robots"], v["human"])
+    check_names(v["robots"], v["human"])
     overrides = merge_overrides(given["settings"], overrides_from(args))
     check_values(overrides)
     axes = {a.key: a for a in given["grid"]}
@@ -114,13 +114,13 @@ def _names(text: str, option: str, empty: bool = False) -> tuple[str, ...]:
 def _check_first_trials(cfg: Any) -> None:
     """Build and start each robot's first trial of the first cell: a robot that refuses the
     scene is one line before the sweep starts."""
-    from sandbox.cli.study import _check_trial
+    from sandbox.cli.study import check_trial
     from sandbox.simstudy.study import StudyConfig
     from sandbox.simstudy.sweep_config import cells_of
 
     first = cells_of(cfg)[0]
     trial = cfg.study.trial.but(overrides=first.overrides(cfg.study.trial.overrides))
-    _check_trial(StudyConfig(trial, cfg.study.robots, 1, cfg.seeds[0], cfg.study.starts))
+    check_trial(StudyConfig(trial, cfg.study.robots, 1, cfg.seeds[0], cfg.study.starts))
 
 
 def run(args: argparse.Namespace) -> int:
