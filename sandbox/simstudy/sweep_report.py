@@ -33,9 +33,11 @@ METRICS: dict[str, tuple[str, str, bool, float, str]] = {
 CONFIDENCE = 0.95
 
 
-def interval(values: Sequence[float]) -> dict[str, float | int | None]:
+def interval(
+    values: Sequence[float], bounds: tuple[float, float] = (-math.inf, math.inf)
+) -> dict[str, float | int | None]:
     """n, mean and the 95 % Student-t interval [lo, hi] of the finite `values` (None when
-    undefined: no value, or one)."""
+    undefined: no value, or one), clipped to `bounds` (a share's interval stays in [0, 1])."""
     from scipy import stats
 
     v = np.asarray([x for x in values if math.isfinite(x)], dtype=float)
@@ -45,7 +47,8 @@ def interval(values: Sequence[float]) -> dict[str, float | int | None]:
     if v.size < 2:
         return {"n": 1, "mean": mean, "lo": None, "hi": None}
     half = float(stats.t.ppf(0.5 + CONFIDENCE / 2, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
-    return {"n": int(v.size), "mean": mean, "lo": mean - half, "hi": mean + half}
+    lo, hi = max(bounds[0], mean - half), min(bounds[1], mean + half)
+    return {"n": int(v.size), "mean": mean, "lo": lo, "hi": hi}
 
 
 def _value(row: Mapping[str, str], key: str) -> float:
@@ -89,7 +92,10 @@ def summarise_sweep(
     out = []
     for cell in cells:
         conditions = {
-            r: {k: interval(list(per[k].get((cell.name, r), {}).values())) for k in METRICS}
+            r: {
+                k: interval(list(per[k].get((cell.name, r), {}).values()), _bounds(k))
+                for k in METRICS
+            }
             for r in robots
         }
         diffs = {}
@@ -108,6 +114,11 @@ def summarise_sweep(
             }
         )
     return out
+
+
+def _bounds(key: str) -> tuple[float, float]:
+    """Where a participant's mean of `key` can lie: a success share in [0, 1], the rest >= 0."""
+    return (0.0, 1.0) if key == "success" else (0.0, math.inf)
 
 
 def _paired(a: Mapping[Any, float], b: Mapping[Any, float]) -> list[float]:
