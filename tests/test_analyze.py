@@ -16,6 +16,7 @@ from sandbox.pilot.analyze import subjective
 from sandbox.pilot.run import run_auto, run_to_end, start_trial, stop_trial
 from sandbox.pilot.session import Session
 from sandbox.pilot.study_file import parse_study
+from tests.short_study import short_study
 
 LABELS = {"a": "A", "b": "B", "c": "C"}
 
@@ -79,21 +80,6 @@ def test_subscales_alpha_and_tests_match_hand_and_scipy_values() -> None:
         assert per["sd"] == pytest.approx(means[:, 1].std(ddof=1))
 
 
-STUDY = """
-max_time = 1.5
-[practice]
-rounds = 0
-[auto]
-human = "committed:random"
-[conditions.icmpc]
-label = "IC-MPC"
-robot = "icmpc"
-[conditions.vanilla]
-label = "Vanilla-MPC"
-robot = "vanilla"
-"""
-
-
 def partial_session(root: Path, study) -> None:  # type: ignore[no-untyped-def]
     """P03: a repeated attempt, an aborted trial, then a questionnaire left half done."""
     s = Session.create(root, study, "P03", auto=True)
@@ -119,7 +105,7 @@ def partial_session(root: Path, study) -> None:  # type: ignore[no-untyped-def]
 def test_a_pilot_is_analysed_and_its_gaps_are_reported(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    study = parse_study(STUDY, "studies/short.toml", "short")
+    study = parse_study(short_study(1.5, 0), "studies/short.toml", "short")
     root = tmp_path / "short"
     for p in ("P01", "P02"):
         run_auto(Session.create(tmp_path, study, p, auto=True), say=lambda _: None)
@@ -172,7 +158,7 @@ def test_a_pilot_stopped_before_its_second_condition_is_still_analysed(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     # one participant, stopped after one trial: the other condition has no trial at all
-    study = parse_study(STUDY, "studies/short.toml", "short")
+    study = parse_study(short_study(1.5, 0), "studies/short.toml", "short")
     s = Session.create(tmp_path, study, "P01", auto=True)
     step = s.next_step()
     while step is not None and step.phase != "main":  # skip the practice

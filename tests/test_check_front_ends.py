@@ -17,22 +17,7 @@ from sandbox.pilot.run import run_auto
 from sandbox.pilot.session import Session
 from sandbox.pilot.study_file import parse_study
 from sandbox.ui.tour import PAGES, Tour
-
-SHORT_STUDY = """
-max_time = 2.0
-[practice]
-rounds = 1
-robot = "teleop"
-[auto]
-human = "committed:random"
-practice_robot = "stop"
-[conditions.icmpc]
-label = "IC-MPC"
-robot = "icmpc"
-[conditions.vanilla]
-label = "Vanilla-MPC"
-robot = "vanilla"
-"""
+from tests.short_study import short_study
 
 
 def runs(root: Path) -> list[Path]:
@@ -126,7 +111,7 @@ def test_rollout_batch_study_and_pilot_recordings_reproduce(
     assert main([*argv, "--out", str(tmp_path / "batch")]) == 0
     study = ["study", "--participants", "1", "--starts", "side", "--max-time", "2", "--quiet"]
     assert main([*study, "--jobs", "1", "--out", str(tmp_path / "study")]) == 0
-    pilot = parse_study(SHORT_STUDY, "studies/short.toml", "short")
+    pilot = parse_study(short_study(2.0), "studies/short.toml", "short")
     run_auto(Session.create(tmp_path / "pilot", pilot, "P01", auto=True), say=lambda _: None)
     for folder, n in (("one", 1), ("batch", 2), ("study", 2), ("pilot", 3)):
         assert_reproduces(tmp_path / folder, capsys, n)

@@ -18,29 +18,14 @@ from sandbox.cli import main
 from sandbox.pilot.run import run_auto
 from sandbox.pilot.session import Session
 from sandbox.pilot.study_file import load_study
+from tests.short_study import short_study
 
 ROOT = Path(__file__).resolve().parents[1]
-STUDY = """
-description = "a short pilot for tests"
-max_time = {max_time}
-[practice]
-rounds = 1
-robot = "teleop"
-[auto]
-human = "committed:random"
-practice_robot = "stop"
-[conditions.icmpc]
-label = "IC-MPC"
-robot = "icmpc"
-[conditions.vanilla]
-label = "Vanilla-MPC"
-robot = "vanilla"
-"""
 
 
 def write_study(tmp_path: Path, max_time: float = 1.5) -> Path:
     path = tmp_path / "short.toml"
-    path.write_text(STUDY.format(max_time=max_time), encoding="utf-8")
+    path.write_text(short_study(max_time), encoding="utf-8")
     return path
 
 
