@@ -52,13 +52,13 @@ from agents.geometry import stick_pose_scalar
 from agents.types import Event, Outcome
 from sandbox.world_config import WorldConfig
 from sandbox.world_outcomes import WorldOutcomes
+from sandbox.world_read import BodyReader
 from scenes.model import Obstacle, Scene
 
 __all__ = ["World", "WorldConfig", "obstacle_shapes"]
 
 # Chipmunk's functions the per-tick path calls, bound once
-_get_position, _get_velocity = _cp.cpBodyGetPosition, _cp.cpBodyGetVelocity
-_get_angle, _get_angular_velocity = _cp.cpBodyGetAngle, _cp.cpBodyGetAngularVelocity
+_get_velocity, _get_angle = _cp.cpBodyGetVelocity, _cp.cpBodyGetAngle
 _set_velocity, _set_angular_velocity = _cp.cpBodySetVelocity, _cp.cpBodySetAngularVelocity
 _set_max_force, _get_impulse = _cp.cpConstraintSetMaxForce, _cp.cpConstraintGetImpulse
 _space_step = _cp.cpSpaceStep
@@ -131,6 +131,7 @@ class World(WorldOutcomes):
             x, y = x + cfg.start_jitter_xy * jx, y + cfg.start_jitter_xy * jy
             th += cfg.start_jitter_theta * jt
         self._build(scene, (x, y, th), st.wrist_yaw, st.human_heading)
+        self._prepare_outcomes()
         self._read()
         self._at_limit = self._wrist_at_limit()
 
@@ -171,6 +172,14 @@ class World(WorldOutcomes):
         self._c_person_ctrl = self._person_ctrl._body
         joints = (self.wrist, self.hand, self._robot_drive, self._person_drive)
         self._c_joints = tuple(j._constraint for j in joints)
+        self._bodies = BodyReader(  # the state `_read` caches, in one call
+            space,
+            (
+                (self.robot, ("angle", "x", "y", "vx", "vy", "omega")),
+                (self.stick, ("angle", "x", "y")),
+                (self.person, ("x", "y", "vx", "vy")),
+            ),
+        )
         # constants of the per-tick path, computed as the step computed them
         self._wheel_step = cfg.wheel_accel * self.dt  # m/s a wheel's speed changes per step
         self._person_gain = cfg.person_mass / cfg.person_response_time  # N per m/s of error
@@ -278,9 +287,13 @@ class World(WorldOutcomes):
         gain, f_max = self._person_gain, cfg.person_max_force
         n0 = self.ticks * self.substeps
         cos, sin, hypot = math.cos, math.sin, math.hypot
+        # nothing moves a body between ticks: the first step starts from what `_read` read
+        (pvx, pvy), th = self.person_v, self.robot_th
         for k in range(self.substeps):
-            pv = _get_velocity(person)
-            f = gain * hypot(vx - pv.x, vy - pv.y)
+            if k:
+                pv = _get_velocity(person)
+                pvx, pvy, th = pv.x, pv.y, _get_angle(robot)
+            f = gain * hypot(vx - pvx, vy - pvy)
             _set_max_force(p_drive, f if f < f_max else f_max)
             # agents.diffdrive.ramp of each wheel, inline (it runs every physics step)
             if target_l > left + dv:
@@ -296,7 +309,6 @@ class World(WorldOutcomes):
             else:
                 right = target_r
             v_b = 0.5 * (left + right)
-            th = _get_angle(robot)
             _set_velocity(ctrl, (v_b * cos(th), v_b * sin(th)))
             _set_angular_velocity(ctrl, (right - left) / sep)
             self._t_step = (n0 + k + 1) * dt
@@ -310,21 +322,14 @@ class World(WorldOutcomes):
 
     def _read(self) -> None:
         """Cache the state of this tick as plain floats."""
-        r, s, p = self._c_robot, self._c_stick, self._c_person
-        pos, vel = _get_position(r), _get_velocity(r)
-        x, y, th = pos.x, pos.y, _get_angle(r)
-        self.robot_xy, self.robot_th = (x, y), th
-        self.robot_v, self.robot_omega = (vel.x, vel.y), _get_angular_velocity(r)
-        pos = _get_position(s)
-        sx, sy, phi = pos.x, pos.y, _get_angle(s)
+        th, x, y, vx, vy, w, phi, sx, sy, px, py, pvx, pvy = self._bodies.read()
+        self.robot_xy, self.robot_th, self.robot_v, self.robot_omega = (x, y), th, (vx, vy), w
         self.stick_xy, self.stick_th = (sx, sy), phi
+        self.person_xy, self.person_v = (px, py), (pvx, pvy)
         half = self._half_length
         ex, ey = -half * math.sin(phi), half * math.cos(phi)  # centre -> wrist end
         wex, wey, hex_, hey = sx + ex, sy + ey, sx - ex, sy - ey
         self.wrist_end, self.hand_end = (wex, wey), (hex_, hey)
-        pos, vel = _get_position(p), _get_velocity(p)
-        px, py = pos.x, pos.y
-        self.person_xy, self.person_v = (px, py), (vel.x, vel.y)
         c, sn = math.cos(th), math.sin(th)
         wx, wy = self.wrist_xy
         ax, ay = x + c * wx - sn * wy, y + sn * wx + c * wy

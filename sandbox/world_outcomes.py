@@ -40,6 +40,10 @@ class WorldOutcomes:
     t: float
     outcome: Outcome | None
     _at_limit: str  # the stop the wrist was at after the last tick, "" for none
+    # set by _prepare_outcomes
+    _near_stops: tuple[float, float]  # rad, wrist yaws counted as at the lower, upper stop
+    _bounds: tuple[float, float, float, float]  # m, the workspace's x_min, x_max, y_min, y_max
+    _goal_reach: float  # m, farthest the stick's centre can be from the goal at the goal
     _events: list[Event]
     _contacts: list[tuple[float, str, str]]  # (physics-step time s, who, what was touched)
     # set by World._read at the end of every tick (see the module docstring for units)
@@ -67,14 +71,26 @@ class WorldOutcomes:
         """Wrist yaw, rad: the stick's angle relative to the base, within the joint limits."""
         return self.stick_th - self.robot_th
 
+    def _prepare_outcomes(self) -> None:
+        """Constants of the end-of-tick checks, from the scene and the config (call once)."""
+        sc = self.scene
+        lo, hi = sc.wrist_yaw_limits
+        self._near_stops = (lo + 1e-3, hi - 1e-3)  # rad, within 1 mrad of a stop
+        ws = sc.workspace
+        self._bounds = (ws.x_min, ws.x_max, ws.y_min, ws.y_max)
+        # no point of the stick is farther than half its length from its centre: a centre
+        # farther than this from the goal (1 um to spare for rounding) cannot be the goal
+        self._goal_reach = sc.goal_radius + 0.5 * sc.stick_length + 1e-6  # m
+
     def _wrist_at_limit(self) -> str:
         """Which stop the wrist yaw is within 1 mrad of: "lower", "upper" or "" for neither."""
-        yaw, (lo, hi) = self.stick_th - self.robot_th, self.scene.wrist_yaw_limits
-        return "lower" if yaw <= lo + 1e-3 else "upper" if yaw >= hi - 1e-3 else ""
+        yaw, (lo, hi) = self.stick_th - self.robot_th, self._near_stops
+        return "lower" if yaw <= lo else "upper" if yaw >= hi else ""
 
     def _close_tick(self) -> None:
         """End-of-tick bookkeeping: a `wrist_limit` event on reaching a stop, then the outcome."""
-        at_limit = self._wrist_at_limit()
+        yaw, (lo, hi) = self.stick_th - self.robot_th, self._near_stops
+        at_limit = "lower" if yaw <= lo else "upper" if yaw >= hi else ""
         if at_limit and not self._at_limit:
             self._events.append(
                 Event(self.t, "wrist_limit", f"the wrist reached its {at_limit} limit")
@@ -88,17 +104,19 @@ class WorldOutcomes:
             t, who, name = self._contacts[0]
             return Outcome("collision", f"{who} touched {name}", t)
         cfg, sc = self.config, self.scene
-        ws, drop = sc.workspace, cfg.drop_stretch
+        drop, (x0, x1, y0, y1) = cfg.drop_stretch, self._bounds
         (ax, ay), (bx, by) = self.wrist_end, self.hand_end
         if (  # the usual tick: nothing dropped, both ends inside; only the goal is left to check
             self.wrist_stretch <= drop
             and self.hand_stretch <= drop
-            and ws.x_min <= ax <= ws.x_max
-            and ws.y_min <= ay <= ws.y_max
-            and ws.x_min <= bx <= ws.x_max
-            and ws.y_min <= by <= ws.y_max
+            and x0 <= ax <= x1
+            and y0 <= ay <= y1
+            and x0 <= bx <= x1
+            and y0 <= by <= y1
         ):
-            gx, gy = sc.goal
+            (gx, gy), (sx, sy), reach = sc.goal, self.stick_xy, self._goal_reach
+            if (sx - gx) * (sx - gx) + (sy - gy) * (sy - gy) > reach * reach:
+                return None
             d = segment_distance(ax, ay, bx, by, gx, gy)
             if d <= sc.goal_radius:
                 return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
