@@ -10,6 +10,7 @@ arc, with the wrist yaw held. Map frame, SI units.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from agents.geometry import stick_pose_scalar
@@ -18,7 +19,7 @@ from agents.types import Observation, RobotCommand
 if TYPE_CHECKING:
     from scenes.model import Scene
 
-__all__ = ["GEOFENCE_LOOKAHEAD", "arc", "fence_points", "geofence"]
+__all__ = ["GEOFENCE_LOOKAHEAD", "arc", "fence_points", "free_check", "geofence"]
 
 GEOFENCE_LOOKAHEAD = 0.1  # s, how far ahead the geofence predicts where a command goes
 Pose = tuple[float, float, float]
@@ -86,23 +87,38 @@ def _all_free(
     """True when every watched point is inside by more than its margin (+ 1 um, more than any
     rounding between this and `fence_points`): then no command is refused. The common case,
     answered without building the points."""
-    ws, (x, y, th) = scene.workspace, tf_map_robot
+    return free_check(scene, base_margin, stick_margin)(tf_map_robot, wrist_yaw)
+
+
+def free_check(
+    scene: Scene, base_margin: float, stick_margin: float
+) -> Callable[[Pose, float], bool]:
+    """`_all_free` for one scene and pair of margins, its constants bound once: a function of
+    the base pose `(x m, y m, theta rad)` and the wrist yaw (rad). When it answers True,
+    `geofence` returns None for every command."""
+    ws = scene.workspace
     x0, x1, y0, y1 = ws.x_min, ws.x_max, ws.y_min, ws.y_max
-    m = base_margin + 1e-6
-    if not (x - x0 > m and x1 - x > m and y - y0 > m and y1 - y > m):
-        return False
+    m_base = base_margin + 1e-6
     (wx, wy), length, m = scene.wrist_xy, scene.stick_length, stick_margin + 1e-6
-    c, s = math.cos(th), math.sin(th)
-    ax, ay = x + c * wx - s * wy, y + s * wx + c * wy  # the wrist end
-    phi = th + wrist_yaw
-    bx, by = ax + length * math.sin(phi), ay - length * math.cos(phi)  # the hand end
-    return (
-        ax - x0 > m
-        and x1 - ax > m
-        and ay - y0 > m
-        and y1 - ay > m
-        and bx - x0 > m
-        and x1 - bx > m
-        and by - y0 > m
-        and y1 - by > m
-    )
+    cos, sin = math.cos, math.sin
+
+    def free(tf_map_robot: Pose, wrist_yaw: float) -> bool:
+        x, y, th = tf_map_robot
+        if not (x - x0 > m_base and x1 - x > m_base and y - y0 > m_base and y1 - y > m_base):
+            return False
+        c, s = cos(th), sin(th)
+        ax, ay = x + c * wx - s * wy, y + s * wx + c * wy  # the wrist end
+        phi = th + wrist_yaw
+        bx, by = ax + length * sin(phi), ay - length * cos(phi)  # the hand end
+        return (
+            ax - x0 > m
+            and x1 - ax > m
+            and ay - y0 > m
+            and y1 - ay > m
+            and bx - x0 > m
+            and x1 - bx > m
+            and by - y0 > m
+            and y1 - by > m
+        )
+
+    return free

@@ -37,17 +37,18 @@ After a stop the limiter restarts from zero, so the robot resumes under the acce
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from agents.geofence import geofence
+from agents.geofence import free_check, geofence
 from agents.types import STOP, Event, Observation, RobotCommand
 
 if TYPE_CHECKING:
     from scenes.model import Scene
 
 OVERRUN_MODES = ("record", "enforce", "ignore")
+_NO_LOOP: Mapping[str, Any] = {}  # read only
 DECISION_FAULTS = ("agent_error", "agent_nan", "plan_overrun")
 
 
@@ -105,12 +106,6 @@ class SafetyConfig:
             )
 
 
-def _finite(*values: float) -> bool:
-    """True when every value is finite (a sum is NaN or inf as soon as one of them is; values
-    near 1e308 would overflow it, and no observation in metres is that large)."""
-    return math.isfinite(sum(values))
-
-
 class SafetyLayer:
     """The `SafetyFilter` of the runner: bounds every command and stops on every fault.
 
@@ -130,6 +125,8 @@ class SafetyLayer:
         self._decision_faults: dict[str, str] = {}
         self._operator: str | None = None
         self._turning = False
+        self._free: Callable[[tuple[float, float, float], float], bool] | None = None
+        self._limits = self._bound_constants()
 
     # -- operator ----------------------------------------------------------------------------
     def request_stop(self, cause: str = "operator stop key") -> None:
@@ -149,6 +146,9 @@ class SafetyLayer:
     def reset(self, scene: Scene, tick_hz: float) -> None:
         """Start a trial in `scene` with commands held for 1/tick_hz s each."""
         self._scene, self._dt = scene, 1.0 / tick_hz
+        cfg = self.config
+        self._free = free_check(scene, cfg.base_margin, cfg.geofence_margin)
+        self._limits = self._bound_constants()
         self._prev = STOP
         self.active, self._decision_faults, self._turning = {}, {}, False
         self.stats = dict.fromkeys(
@@ -215,12 +215,11 @@ class SafetyLayer:
         self, obs: Observation, cmd: RobotCommand, info: Mapping[str, Any], events: list[Event]
     ) -> dict[str, str]:
         cfg = self.config
-        reasons: dict[str, str] = {}
-        loop = info.get("loop") or {}
+        loop = info.get("loop") or _NO_LOOP
         if loop.get("decided", True):
             self._decision_faults = self._judge_decision(obs, loop, events)
-        reasons.update(self._decision_faults)
-        if not _finite(cmd.v, cmd.omega):
+        reasons = dict(self._decision_faults) if self._decision_faults else {}
+        if not math.isfinite(cmd.v + cmd.omega):
             reasons.setdefault("agent_nan", f"non-finite command ({cmd.v}, {cmd.omega})")
         (rx, ry, rth), (v, w), (hx, hy, hth), (hvx, hvy) = (
             obs.tf_map_robot,
@@ -228,7 +227,10 @@ class SafetyLayer:
             obs.tf_map_human,
             obs.v_map_human,
         )
-        if not _finite(rx, ry, rth, v, w, obs.wrist_yaw, hx, hy, hth, hvx, hvy):
+        # a sum is NaN or inf as soon as one term is (values near 1e308 would overflow it, and
+        # no observation in metres is that large)
+        finite = math.isfinite(rx + ry + rth + v + w + obs.wrist_yaw + hx + hy + hth + hvx + hvy)
+        if not finite:
             reasons["bad_observation"] = "non-finite value in the observation"
         if not obs.mocap_age <= cfg.max_data_age:
             reasons["stale_mocap"] = (
@@ -240,9 +242,11 @@ class SafetyLayer:
             )
         if info.get("runstop"):
             reasons["runstop"] = "the robot's runstop is pressed"
-        fence = self._fence(obs, cmd) if "bad_observation" not in reasons else None
-        if fence:
-            reasons["geofence"] = fence
+        free = self._free
+        if finite and (free is None or not free(obs.tf_map_robot, obs.wrist_yaw)):
+            fence = self._fence(obs, cmd)  # a point near the edge: does the command carry it out?
+            if fence:
+                reasons["geofence"] = fence
         if self._operator is not None:
             reasons["operator_stop"] = self._operator
         return reasons
@@ -275,27 +279,46 @@ class SafetyLayer:
         cfg = self.config
         return geofence(self._scene, obs, cmd, cfg.base_margin, cfg.geofence_margin)
 
+    def _bound_constants(self) -> tuple[float, ...]:
+        """The limits `_bound` applies, as plain floats, computed as it computed them."""
+        cfg = self.config
+        return (
+            cfg.v_min,
+            cfg.v_max,
+            -cfg.omega_max,
+            cfg.omega_max,
+            0.5 * cfg.wheel_separation,
+            cfg.wheel_speed_max,
+            cfg.accel_max * self._dt,
+            cfg.alpha_max * self._dt,
+        )
+
     def _bound(self, cmd: RobotCommand) -> RobotCommand:
         """Clamp, scale for the wheels keeping curvature, then limit the change."""
-        cfg, st = self.config, self.stats
-        v = min(max(cmd.v, cfg.v_min), cfg.v_max)
-        w = min(max(cmd.omega, -cfg.omega_max), cfg.omega_max)
+        st = self.stats
+        v_lo, v_hi, w_lo, w_hi, half_sep, wheel_max, dv_max, dw_max = self._limits
+        v, w = cmd.v, cmd.omega  # min(max(x, lo), hi), written out
+        v = v_lo if v_lo > v else v
+        v = v_hi if v_hi < v else v
+        w = w_lo if w_lo > w else w
+        w = w_hi if w_hi < w else w
         if v != cmd.v or w != cmd.omega:
             st["clamped"] += 1
-        half = 0.5 * cfg.wheel_separation * abs(w)
+        half = half_sep * abs(w)
         wheel = max(abs(v - half), abs(v + half))
-        if wheel > cfg.wheel_speed_max:
-            k = cfg.wheel_speed_max / wheel
+        if wheel > wheel_max:
+            k = wheel_max / wheel
             v, w = v * k, w * k
             st["wheel_scaled"] += 1
-        dv, dw = v - self._prev.v, w - self._prev.omega
+        prev = self._prev
+        dv, dw = v - prev.v, w - prev.omega
         k = 1.0
-        if abs(dv) > cfg.accel_max * self._dt:
-            k = cfg.accel_max * self._dt / abs(dv)
-        if abs(dw) > cfg.alpha_max * self._dt:
-            k = min(k, cfg.alpha_max * self._dt / abs(dw))
+        if abs(dv) > dv_max:
+            k = dv_max / abs(dv)
+        if abs(dw) > dw_max:
+            k = min(k, dw_max / abs(dw))
         if k < 1.0:
-            v, w = self._prev.v + k * dv, self._prev.omega + k * dw
+            v, w = prev.v + k * dv, prev.omega + k * dw
             st["accel_limited"] += 1
         elif v == cmd.v and w == cmd.omega:  # within every bound: the same command
             return cmd
