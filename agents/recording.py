@@ -15,8 +15,9 @@ A run directory holds:
 Entries of the decision info named in its `debug_keys` entry (rollouts and the like) are kept
 only by a `debug` recorder. Commands are written at full precision (a replay must reproduce
 them exactly); observations, truth and agent info are rounded to 1e-6 of their unit to keep
-files small. The file is flushed at least once a second of wall time and closed on every
-ending.
+files small (the text of a line: `agents.recording_lines`). Lines are written in batches of
+`BATCH` ticks; the file is written and flushed at least once a second of wall time and closed
+on every ending.
 
 Reading lives in `agents.recording_reader`; its names (`load_recording`, `Recording`,
 `RecordingError`, `read_meta`, `read_tick_rows`, `TICK_KEYS`) are importable from here too.
@@ -25,18 +26,17 @@ Reading lives in `agents.recording_reader`; its names (`load_recording`, `Record
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 import re
 import time
-from collections.abc import Mapping
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from agents.recording_lines import DIGITS, SMALL, TickLines
 from agents.recording_reader import (
     TICK_KEYS,
     Recording,
@@ -63,47 +63,7 @@ __all__ = [
 ]
 
 FORMAT_VERSION = 1
-DIGITS = 6
-SMALL = 32  # entries of Decision.info with at most this many numbers are recorded by default
-
-
-def _r(x: float) -> float | None:
-    return round(x, DIGITS) if math.isfinite(x) else None
-
-
-def _compact(value: Any, debug: bool) -> Any:
-    """A JSON-ready, rounded copy of an info/truth value, or `...` to skip it."""
-    if isinstance(value, bool | str) or value is None:
-        return value
-    if isinstance(value, int):
-        return value
-    if isinstance(value, float):
-        return _r(value)
-    if isinstance(value, tuple | list) and all(isinstance(v, float | int) for v in value):
-        if len(value) > SMALL and not debug:
-            return ...
-        return [_r(float(v)) for v in value]
-    if isinstance(value, np.ndarray | np.generic):
-        arr = np.asarray(value)
-        if arr.dtype.kind in "biuf" and (arr.size <= SMALL or debug):
-            rounded = np.round(arr.astype(float), DIGITS)
-            return np.where(np.isfinite(rounded), rounded, np.nan).tolist()
-        return ...
-    return ...
-
-
-def _piece(key: str, n: int) -> str:
-    """The %-template of one truth entry: a float (n = -1) or a list of n numbers."""
-    if not isinstance(key, str):
-        raise TypeError(key)
-    name = json.dumps(key).replace("%", "%%")
-    return f"{name}:%.6f" if n < 0 else f"{name}:[{','.join(['%.6f'] * n)}]"
-
-
-def _head(n_obs: int) -> str:
-    """The %-template of a line up to its truth entries."""
-    obs = ",".join(["%.6f"] * n_obs)
-    return '{"i":%d,"t":%r,"obs":[' + obs + '],"u":[%r,%r],"h":[%r,%r],"d":%d,"truth":{'
+BATCH = 64  # ticks whose lines are made and written together (at least once a second)
 
 
 def slug(text: str) -> str:
@@ -132,7 +92,8 @@ class RunRecorder:
         self._fh: Any = None
         self._meta: dict[str, Any] = {}
         self._last_flush = 0.0
-        self._plans: dict[tuple[str, ...], tuple[str, int, frozenset[str]] | None] = {}
+        self._lines = TickLines(debug)
+        self._pending: list[tuple[Tick, dict[str, Any] | None]] = []
 
     def open(self, meta: dict[str, Any]) -> None:
         """Create the run directory and write `meta.json`."""
@@ -156,6 +117,7 @@ class RunRecorder:
         }
         self._write_meta()
         self._fh = open(path / "ticks.jsonl", "w", encoding="utf-8")  # noqa: SIM115
+        self._pending.clear()
         self._last_flush = time.monotonic()
 
     def _write_meta(self) -> None:
@@ -167,127 +129,54 @@ class RunRecorder:
         os.replace(tmp, self.path / "meta.json")
 
     def write(self, tick: Tick) -> None:
-        """Append one tick; flush when a second of wall time has passed."""
+        """Append one tick; its line is made and written with the next batch of `BATCH`
+        ticks, and at least once a second of wall time (then flushed)."""
         if self._fh is None:
             return
-        line = self._fast_line(tick)
-        if line is None:
-            line = json.dumps(self._row(tick), separators=(",", ":"))
-        # one write per line: an interrupt between two writes would glue the next line onto it
-        self._fh.write(line + "\n")
-        now = time.monotonic()
-        if now - self._last_flush >= 1.0:
+        # what the tick's own objects do not fix (the decision info) is copied now
+        pending = self._pending
+        pending.append((tick, self._lines.tail(tick)))
+        if len(pending) >= BATCH:
+            self._drain()
+        if time.monotonic() - self._last_flush >= 1.0:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the pending ticks' lines and flush the file (what a crash would leave)."""
+        if self._fh is not None:
+            self._drain()
             self._fh.flush()
-            self._last_flush = now
+            self._last_flush = time.monotonic()
+
+    def _drain(self) -> None:
+        """Write the lines of the pending ticks, in one write (made in one go, the formatting
+        runs at the speed of a warm loop; an interrupt while they are made loses nothing, and
+        a line is never cut by one)."""
+        pending = self._pending
+        if pending:
+            line = self._lines.line
+            text = "".join([line(tick, tail) + "\n" for tick, tail in pending])
+            try:
+                self._fh.write(text)
+            finally:
+                pending.clear()
 
     def _row(self, tick: Tick) -> dict[str, Any]:
         """The tick as the JSON object of one line (the general path)."""
-        row: dict[str, Any] = {
-            "i": tick.i,
-            "t": round(tick.t, 9),
-            "obs": [_r(x) for x in tick.obs.as_row()],
-            "u": [tick.robot_cmd.v, tick.robot_cmd.omega],
-            "h": [tick.human_cmd.vx, tick.human_cmd.vy],
-            "d": int(tick.decided),
-            "truth": self._small(tick.truth),
-        }
-        row.update(self._tail(tick))
-        return row
-
-    def _tail(self, tick: Tick) -> dict[str, Any]:
-        row: dict[str, Any] = {}
-        if tick.decided:
-            row["agent"] = self._small(tick.info)
-        if tick.events:
-            row["ev"] = [[round(e.t, 9), e.kind, e.cause] for e in tick.events]
-        if tick.outcome is not None:
-            row["outcome"] = [tick.outcome.kind, tick.outcome.cause, round(tick.outcome.t, 9)]
-        return row
+        return self._lines.row(tick, self._lines.tail(tick))
 
     def _fast_line(self, tick: Tick) -> str | None:
-        """The same line as `_row` for the usual tick, by one %-format (None: take `_row`).
-
-        Usual means finite numbers, and truth entries that are floats or short tuples/lists of
-        numbers, with the same keys and lengths as the tick the template was made for. `%.6f`
-        gives the same correctly rounded decimal as `round(x, 6)`, so the values read back are
-        identical; commands keep their full `repr`.
-        """
-        truth = tick.truth
-        keys = tuple(truth)
-        plan = self._plans.get(keys)
-        if plan is None:
-            plan = self._plans[keys] = self._plan(truth)
-        if not plan:
-            return None
-        template, n_values, skip = plan
-        cmd, hum, obs = tick.robot_cmd, tick.human_cmd, tick.obs
-        vals: list[Any] = [  # Observation.as_row() order
-            tick.i,
-            round(tick.t, 9),
-            *obs.tf_map_robot,
-            *obs.v_robot,
-            obs.wrist_yaw,
-            *obs.tf_map_human,
-            *obs.v_map_human,
-            obs.odom_age,
-            obs.mocap_age,
-            cmd.v,
-            cmd.omega,
-            hum.vx,
-            hum.vy,
-            int(tick.decided),
-        ]
-        for k, v in truth.items():
-            if type(v) is float:
-                vals.append(v)
-            elif k not in skip:
-                vals.extend(v)
-        try:
-            if len(vals) != n_values or not math.isfinite(sum(vals)):
-                return None
-            line = template % tuple(vals)
-        except TypeError:  # a value that is not a number after all
-            return None
-        tail = self._tail(tick)
-        if tail:
-            line += "," + json.dumps(tail, separators=(",", ":"))[1:-1]
-        return line + "}"
-
-    def _plan(self, truth: Mapping[str, Any]) -> tuple[str, int, frozenset[str]] | None:
-        """Template, value count and skipped keys for ticks whose truth looks like `truth`."""
-        pieces, n, skip = [], 0, set()
-        for k, v in truth.items():
-            tp = type(v)
-            if tp is float:
-                pieces.append(_piece(k, -1))
-                n += 1
-            elif (tp is tuple or tp is list) and all(type(x) is float for x in v):
-                if len(v) > SMALL and not self.debug:
-                    skip.add(k)
-                    continue
-                pieces.append(_piece(k, len(v)))
-                n += len(v)
-            else:
-                return None
-        n_obs = len(OBSERVATION_COLUMNS)
-        return _head(n_obs) + ",".join(pieces) + "}", 2 + n_obs + 5 + n, frozenset(skip)
-
-    def _small(self, mapping: Mapping[str, Any]) -> dict[str, Any]:
-        out = {}
-        skip = () if self.debug else mapping.get("debug_keys", ())
-        for k, v in mapping.items():
-            if k in skip or k == "debug_keys":
-                continue
-            c = _compact(v, self.debug)
-            if c is not ...:
-                out[k] = c
-        return out
+        """The same line as `_row` for the usual tick, by one %-format (None: take `_row`)."""
+        return self._lines.fast_line(tick, self._lines.tail(tick))
 
     def close(self, outcome: Outcome | None) -> None:
         """Close `ticks.jsonl` and store the outcome in `meta.json`. Safe to call twice."""
         if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+            try:
+                self._drain()
+            finally:
+                self._fh.close()
+                self._fh = None
             self._meta["outcome"] = (
                 None
                 if outcome is None

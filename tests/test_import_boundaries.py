@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PYGAME_ROOMS = ("sandbox/render.py", "sandbox/input.py", "sandbox/app.py", "sandbox/ui/")
-PYMUNK_ROOMS = ("sandbox/world.py", "sandbox/sim_driver.py")
+PYMUNK_ROOMS = ("sandbox/world.py", "sandbox/world_read.py", "sandbox/sim_driver.py")
 PAYLOAD_ALLOWED = {"numpy", "agents", "scenes"}
 ROBOT_SIDE = "agents/stretch/"  # may import robot-side packages (stretch_body, ...) lazily
 LAPTOP_SIDE = {"pygame", "pymunk", "scipy", "matplotlib", "sandbox"}

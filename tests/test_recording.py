@@ -150,7 +150,7 @@ def test_a_crash_mid_line_still_loads(recordings_dir: Path) -> None:
 
 def test_an_unclosed_recording_loads(recordings_dir: Path) -> None:
     rec = record(recordings_dir, make_ticks(4), close=False)
-    rec._fh.flush()  # what a periodic flush has written before a crash
+    rec.flush()  # what a periodic flush has written before a crash
     got = load_recording(rec.path or "")
     assert len(got.t) == 4 and "outcome" not in got.meta
     rec.close(None)
