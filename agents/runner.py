@@ -227,12 +227,14 @@ class EpisodeRunner:
             self._held_loop = {**loop, "decided": False, "plan_ms": None, "events": ()}
         else:
             loop = self._held_loop
-        cmd = self._decision.command
+        cmd, info = self._decision.command, self._info
         if self.safety is not None:
-            cmd, safety_events = self.safety.filter(obs, cmd, {**self._info, "loop": loop})
+            # the driver's info dict is the loop's from here on: it carries the loop entry
+            info["loop"] = loop
+            cmd, safety_events = self.safety.filter(obs, cmd, info)
             if safety_events:
                 events.extend(safety_events)
-        truth = self._info.get("truth", _NO_TRUTH)
+        truth = info.get("truth", _NO_TRUTH)
         next_obs, info = self.driver.step(cmd)
         driver_events = info.get("events")
         if driver_events:

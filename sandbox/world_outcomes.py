@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from agents.geometry import segment_distance, wrap_scalar
+from agents.geometry import TWO_PI, segment_distance
 from agents.types import Event, Outcome
 from sandbox.world_config import WorldConfig
 from scenes.model import Scene
@@ -162,15 +162,14 @@ class WorldOutcomes:
         (wrist, hand) m; `wheels` (left, right) m/s; `drive_force` (robot, person) N, what each
         drive pushed with.
         """
-        x, y = self.robot_xy
-        vx, vy = self.robot_v
-        th = self.robot_th
-        return {
-            "stick": (self.stick_xy[0], self.stick_xy[1], wrap_scalar(self.stick_th)),
+        (x, y), (vx, vy), th = self.robot_xy, self.robot_v, self.robot_th
+        (sx, sy), (px, py), pi = self.stick_xy, self.person_xy, math.pi
+        return {  # angles wrapped as agents.geometry.wrap_scalar does
+            "stick": (sx, sy, (self.stick_th + pi) % TWO_PI - pi),
             "stick_ends": self.wrist_end + self.hand_end,
-            "robot": (x, y, wrap_scalar(th)),
+            "robot": (x, y, (th + pi) % TWO_PI - pi),
             "robot_twist": (vx * math.cos(th) + vy * math.sin(th), self.robot_omega),
-            "human": (self.person_xy[0], self.person_xy[1], self.heading),
+            "human": (px, py, self.heading),
             "human_v": self.person_v,
             "grasp_force": (self.wrist_force, self.hand_force),
             "grasp_stretch": (self.wrist_stretch, self.hand_stretch),
