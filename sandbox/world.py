@@ -125,6 +125,7 @@ class World(WorldOutcomes):
         self._contacts: list[tuple[float, str, str]] = []
         self._static_names: dict[pymunk.Shape, str] = {}
         self.wheels = (0.0, 0.0)  # m/s, left and right wheel speeds after the ramp
+        self._w_ctrl = 0.0  # rad/s, the yaw rate last given to the robot's control body
         x, y, th = st.tf_map_robot
         if rng is not None and (cfg.start_jitter_xy > 0 or cfg.start_jitter_theta > 0):
             jx, jy, jt = rng.standard_normal(3)
@@ -286,7 +287,8 @@ class World(WorldOutcomes):
         person, p_drive = self._c_person, self._c_joints[3]
         gain, f_max = self._person_gain, cfg.person_max_force
         n0 = self.ticks * self.substeps
-        cos, sin, hypot = math.cos, math.sin, math.hypot
+        cos, sin, hypot, copysign = math.cos, math.sin, math.hypot, math.copysign
+        w_ctrl = self._w_ctrl
         # nothing moves a body between ticks: the first step starts from what `_read` read
         (pvx, pvy), th = self.person_v, self.robot_th
         for k in range(self.substeps):
@@ -308,12 +310,16 @@ class World(WorldOutcomes):
                 right = right - dv
             else:
                 right = target_r
-            v_b = 0.5 * (left + right)
+            v_b, w_b = 0.5 * (left + right), (right - left) / sep
             _set_velocity(ctrl, (v_b * cos(th), v_b * sin(th)))
-            _set_angular_velocity(ctrl, (right - left) / sep)
+            # the control body keeps its yaw rate until set: set it when it changes (a zero's
+            # sign too), as while a wheel ramps
+            if w_b != w_ctrl or (w_b == 0.0 and copysign(1.0, w_b) != copysign(1.0, w_ctrl)):
+                _set_angular_velocity(ctrl, w_b)
+                w_ctrl = w_b
             self._t_step = (n0 + k + 1) * dt
             _space_step(space, dt)
-        self.wheels = (left, right)
+        self.wheels, self._w_ctrl = (left, right), w_ctrl
         self.ticks += 1
         self.t = self.ticks / cfg.tick_hz
         self._read()
