@@ -169,7 +169,15 @@ class SafetyLayer:
         """
         events: list[Event] = []
         self.stats["ticks"] = self.stats.get("ticks", 0) + 1
-        reasons = self._reasons(obs, cmd, info, events)
+        loop = info.get("loop") or _NO_LOOP
+        if loop.get("decided", True):
+            self._decision_faults = self._judge_decision(obs, loop, events)
+        if not (
+            self._decision_faults or self.active or self._turning or self._operator is not None
+        ) and self._clear(obs, cmd, info):  # the usual tick: moving, and no reason to stop
+            self._prev = out = self._bound(cmd)
+            return out, events
+        reasons = self._reasons(obs, cmd, info)
         turn = None
         if reasons and len(reasons) == 1 and "geofence" in reasons:
             turn = self._fence_turn(obs, cmd)
@@ -211,13 +219,32 @@ class SafetyLayer:
         return turn if self._fence(obs, turn) is None else None
 
     # -- internals ---------------------------------------------------------------------------
+    def _clear(self, obs: Observation, cmd: RobotCommand, info: Mapping[str, Any]) -> bool:
+        """True when none of `_reasons` but the decision's faults and the operator's stop can
+        apply (a finite command and observation, fresh data, no runstop, every watched point
+        clear of the edge); False when one may."""
+        (rx, ry, rth), (v, w), (hx, hy, hth), (hvx, hvy) = (
+            obs.tf_map_robot,
+            obs.v_robot,
+            obs.tf_map_human,
+            obs.v_map_human,
+        )
+        max_age, free = self.config.max_data_age, self._free
+        return (
+            math.isfinite(cmd.v + cmd.omega)
+            and math.isfinite(rx + ry + rth + v + w + obs.wrist_yaw + hx + hy + hth + hvx + hvy)
+            and obs.mocap_age <= max_age
+            and obs.odom_age <= max_age
+            and not info.get("runstop")
+            and free is not None
+            and free(obs.tf_map_robot, obs.wrist_yaw)
+        )
+
     def _reasons(
-        self, obs: Observation, cmd: RobotCommand, info: Mapping[str, Any], events: list[Event]
+        self, obs: Observation, cmd: RobotCommand, info: Mapping[str, Any]
     ) -> dict[str, str]:
+        """Every reason to stop this tick (the decision's faults judged already)."""
         cfg = self.config
-        loop = info.get("loop") or _NO_LOOP
-        if loop.get("decided", True):
-            self._decision_faults = self._judge_decision(obs, loop, events)
         reasons = dict(self._decision_faults) if self._decision_faults else {}
         if not math.isfinite(cmd.v + cmd.omega):
             reasons.setdefault("agent_nan", f"non-finite command ({cmd.v}, {cmd.omega})")
