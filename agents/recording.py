@@ -25,6 +25,7 @@ Reading lives in `agents.recording_reader`; its names (`load_recording`, `Record
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import platform
@@ -73,6 +74,12 @@ def slug(text: str) -> str:
 
 def versions() -> dict[str, str]:
     """Versions of the interpreter and the numeric libraries, for meta.json."""
+    return dict(_versions())
+
+
+@functools.cache
+def _versions() -> dict[str, str]:
+    """`versions()`, looked up once a process (the package metadata takes about a ms)."""
     out = {"python": platform.python_version(), "numpy": np.__version__}
     try:
         from importlib.metadata import version
