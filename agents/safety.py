@@ -125,6 +125,7 @@ class SafetyLayer:
         self._decision_faults: dict[str, str] = {}
         self._operator: str | None = None
         self._turning = False
+        self._passed: RobotCommand | None = None  # the last command `_bound` left untouched
         self._free: Callable[[tuple[float, float, float], float], bool] | None = None
         self._limits = self._bound_constants()
 
@@ -149,7 +150,7 @@ class SafetyLayer:
         cfg = self.config
         self._free = free_check(scene, cfg.base_margin, cfg.geofence_margin)
         self._limits = self._bound_constants()
-        self._prev = STOP
+        self._prev, self._passed = STOP, None
         self.active, self._decision_faults, self._turning = {}, {}, False
         self.stats = dict.fromkeys(
             ("ticks", "clamped", "wheel_scaled", "accel_limited", "stopped", "fence_turns"), 0
@@ -322,6 +323,8 @@ class SafetyLayer:
 
     def _bound(self, cmd: RobotCommand) -> RobotCommand:
         """Clamp, scale for the wheels keeping curvature, then limit the change."""
+        if cmd is self._passed and cmd is self._prev:  # held, and passed as it was last tick
+            return cmd
         st = self.stats
         v_lo, v_hi, w_lo, w_hi, half_sep, wheel_max, dv_max, dw_max = self._limits
         v, w = cmd.v, cmd.omega  # min(max(x, lo), hi), written out
@@ -329,7 +332,8 @@ class SafetyLayer:
         v = v_hi if v_hi < v else v
         w = w_lo if w_lo > w else w
         w = w_hi if w_hi < w else w
-        if v != cmd.v or w != cmd.omega:
+        changed = v != cmd.v or w != cmd.omega
+        if changed:
             st["clamped"] += 1
         half = half_sep * abs(w)
         wheel = max(abs(v - half), abs(v + half))
@@ -337,6 +341,7 @@ class SafetyLayer:
             k = wheel_max / wheel
             v, w = v * k, w * k
             st["wheel_scaled"] += 1
+            changed = True
         prev = self._prev
         dv, dw = v - prev.v, w - prev.omega
         k = 1.0
@@ -348,5 +353,7 @@ class SafetyLayer:
             v, w = prev.v + k * dv, prev.omega + k * dw
             st["accel_limited"] += 1
         elif v == cmd.v and w == cmd.omega:  # within every bound: the same command
+            if not changed:  # sent again next tick as prev, it passes the same way, uncounted
+                self._passed = cmd
             return cmd
         return RobotCommand(v, w)
