@@ -3,6 +3,7 @@
     python bench/physics.py                  # 5 runs of a 60 s trial, with and without recorder
     python bench/physics.py --runs 9 --start behind --human committed:right
     python bench/physics.py --profile        # cProfile of one trial without the recorder
+    python bench/physics.py --profile --recorded     # ... with it
 
 Each run builds the trial through `sandbox.trial.build_trial` (the path every front end takes)
 and times `EpisodeRunner.run()` (reset included) with `time.perf_counter` (wall) and
@@ -96,15 +97,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--robot", default="stop")
     p.add_argument("--human", default="committed:left")
     p.add_argument("--profile", action="store_true", help="profile one run and print the top")
+    p.add_argument("--recorded", action="store_true", help="with --profile: record the run")
     args = p.parse_args(argv)
     base = TrialSpec(
         scene=args.scene, start=args.start, robot=args.robot, human=args.human, out=None
     ).but(max_time=args.max_time)
     if args.profile:
-        prof = cProfile.Profile()
-        prof.enable()
-        one_run(base)
-        prof.disable()
+        with tempfile.TemporaryDirectory() as tmp:
+            spec = base.but(out=tmp if args.recorded else None, name="profiled")
+            one_run(spec.but(max_time=1.0, name="warm-up"))  # imports and first uses
+            prof = cProfile.Profile()
+            prof.enable()
+            one_run(spec)
+            prof.disable()
         pstats.Stats(prof).sort_stats("tottime").print_stats(25)
         return 0
     results: dict[str, list[tuple[float, float, int]]] = {label: [] for label in VARIANTS}
