@@ -185,6 +185,24 @@ class World(WorldOutcomes):
         self._wheel_step = cfg.wheel_accel * self.dt  # m/s a wheel's speed changes per step
         self._person_gain = cfg.person_mass / cfg.person_response_time  # N per m/s of error
         self._half_length, self._inv_dt = 0.5 * self.stick_length, 1.0 / self.dt
+        self._step_constants = (
+            cfg.person_max_speed,
+            cfg.wheel_separation,
+            cfg.max_wheel_speed,
+            self._wheel_step,
+            self._person_gain,
+            cfg.person_max_force,
+            self.dt,
+            self.substeps,
+        )
+        self._step_handles = (
+            self._c_robot,
+            self._c_robot_ctrl,
+            self._c_person,
+            self._c_person_ctrl,
+            self._c_joints[3],
+            self._c_space,
+        )
 
     def _build_robot(self, scene: Scene, pose: tuple[float, float, float]) -> pymunk.Shape:
         """The base, its control body and its velocity drive; returns the footprint shape."""
@@ -274,24 +292,20 @@ class World(WorldOutcomes):
         The person's command is clipped to `person_max_speed`; the robot's goes through the
         actuator model (per-wheel clip and ramp, `agents.diffdrive`) in every physics step.
         """
-        cfg = self.config
-        speed = math.hypot(vx, vy)
-        if speed > cfg.person_max_speed:
-            vx, vy = vx * cfg.person_max_speed / speed, vy * cfg.person_max_speed / speed
-        _set_velocity(self._c_person_ctrl, (vx, vy))
-        sep = cfg.wheel_separation
-        target_l, target_r = wheel_speeds(v, omega, sep, cfg.max_wheel_speed)
-        dv = self._wheel_step
-        left, right = self.wheels
-        robot, ctrl, space, dt = self._c_robot, self._c_robot_ctrl, self._c_space, self.dt
-        person, p_drive = self._c_person, self._c_joints[3]
-        gain, f_max = self._person_gain, cfg.person_max_force
-        n0 = self.ticks * self.substeps
+        max_speed, sep, max_wheel, dv, gain, f_max, dt, substeps = self._step_constants
+        robot, ctrl, person, p_ctrl, p_drive, space = self._step_handles
         cos, sin, hypot, copysign = math.cos, math.sin, math.hypot, math.copysign
+        speed = hypot(vx, vy)
+        if speed > max_speed:
+            vx, vy = vx * max_speed / speed, vy * max_speed / speed
+        _set_velocity(p_ctrl, (vx, vy))
+        target_l, target_r = wheel_speeds(v, omega, sep, max_wheel)
+        left, right = self.wheels
+        n0 = self.ticks * substeps
         w_ctrl = self._w_ctrl
         # nothing moves a body between ticks: the first step starts from what `_read` read
         (pvx, pvy), th = self.person_v, self.robot_th
-        for k in range(self.substeps):
+        for k in range(substeps):
             if k:
                 pv = _get_velocity(person)
                 pvx, pvy, th = pv.x, pv.y, _get_angle(robot)
@@ -321,7 +335,7 @@ class World(WorldOutcomes):
             _space_step(space, dt)
         self.wheels, self._w_ctrl = (left, right), w_ctrl
         self.ticks += 1
-        self.t = self.ticks / cfg.tick_hz
+        self.t = self.ticks / self.config.tick_hz
         self._read()
         self._turn_heading()
         self._close_tick()
