@@ -25,6 +25,7 @@ Reading lives in `agents.recording_reader`; its names (`load_recording`, `Record
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import os
@@ -167,6 +168,13 @@ class RunRecorder:
                 self._fh.write(text)
             finally:
                 pending.clear()
+
+    def __del__(self) -> None:
+        # a recorder dropped without close leaves every tick it was given, as an unclosed file
+        # leaves every line written to it
+        if getattr(self, "_fh", None) is not None and self._pending:
+            with contextlib.suppress(Exception):  # nothing to report to from a finaliser
+                self._drain()
 
     def _row(self, tick: Tick) -> dict[str, Any]:
         """The tick as the JSON object of one line (the general path)."""

@@ -156,6 +156,14 @@ def test_an_unclosed_recording_loads(recordings_dir: Path) -> None:
     rec.close(None)
 
 
+def test_a_recorder_dropped_without_close_leaves_every_tick(recordings_dir: Path) -> None:
+    rec = record(recordings_dir, make_ticks(5), close=False)
+    path = rec.path
+    del rec  # never closed: a front end that forgot to, or a process ending
+    got = load_recording(path or "")
+    assert len(got.t) == 5 and "outcome" not in got.meta
+
+
 def test_corrupt_middle_line_names_the_file_and_line(recordings_dir: Path) -> None:
     rec = record(recordings_dir, make_ticks(10))
     assert rec.path is not None
