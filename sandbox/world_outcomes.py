@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from agents.geometry import segment_distance, wrap_scalar
+from agents.geometry import TWO_PI, segment_distance
 from agents.types import Event, Outcome
 from sandbox.world_config import WorldConfig
 from scenes.model import Scene
@@ -40,6 +40,10 @@ class WorldOutcomes:
     t: float
     outcome: Outcome | None
     _at_limit: str  # the stop the wrist was at after the last tick, "" for none
+    # set by _prepare_outcomes
+    _near_stops: tuple[float, float]  # rad, wrist yaws counted as at the lower, upper stop
+    _bounds: tuple[float, float, float, float]  # m, the workspace's x_min, x_max, y_min, y_max
+    _goal_reach: float  # m, farthest the stick's centre can be from the goal at the goal
     _events: list[Event]
     _contacts: list[tuple[float, str, str]]  # (physics-step time s, who, what was touched)
     # set by World._read at the end of every tick (see the module docstring for units)
@@ -67,14 +71,26 @@ class WorldOutcomes:
         """Wrist yaw, rad: the stick's angle relative to the base, within the joint limits."""
         return self.stick_th - self.robot_th
 
+    def _prepare_outcomes(self) -> None:
+        """Constants of the end-of-tick checks, from the scene and the config (call once)."""
+        sc = self.scene
+        lo, hi = sc.wrist_yaw_limits
+        self._near_stops = (lo + 1e-3, hi - 1e-3)  # rad, within 1 mrad of a stop
+        ws = sc.workspace
+        self._bounds = (ws.x_min, ws.x_max, ws.y_min, ws.y_max)
+        # no point of the stick is farther than half its length from its centre: a centre
+        # farther than this from the goal (1 um to spare for rounding) cannot be the goal
+        self._goal_reach = sc.goal_radius + 0.5 * sc.stick_length + 1e-6  # m
+
     def _wrist_at_limit(self) -> str:
         """Which stop the wrist yaw is within 1 mrad of: "lower", "upper" or "" for neither."""
-        yaw, (lo, hi) = self.stick_th - self.robot_th, self.scene.wrist_yaw_limits
-        return "lower" if yaw <= lo + 1e-3 else "upper" if yaw >= hi - 1e-3 else ""
+        yaw, (lo, hi) = self.stick_th - self.robot_th, self._near_stops
+        return "lower" if yaw <= lo else "upper" if yaw >= hi else ""
 
     def _close_tick(self) -> None:
         """End-of-tick bookkeeping: a `wrist_limit` event on reaching a stop, then the outcome."""
-        at_limit = self._wrist_at_limit()
+        yaw, (lo, hi) = self.stick_th - self.robot_th, self._near_stops
+        at_limit = "lower" if yaw <= lo else "upper" if yaw >= hi else ""
         if at_limit and not self._at_limit:
             self._events.append(
                 Event(self.t, "wrist_limit", f"the wrist reached its {at_limit} limit")
@@ -88,17 +104,19 @@ class WorldOutcomes:
             t, who, name = self._contacts[0]
             return Outcome("collision", f"{who} touched {name}", t)
         cfg, sc = self.config, self.scene
-        ws, drop = sc.workspace, cfg.drop_stretch
+        drop, (x0, x1, y0, y1) = cfg.drop_stretch, self._bounds
         (ax, ay), (bx, by) = self.wrist_end, self.hand_end
         if (  # the usual tick: nothing dropped, both ends inside; only the goal is left to check
             self.wrist_stretch <= drop
             and self.hand_stretch <= drop
-            and ws.x_min <= ax <= ws.x_max
-            and ws.y_min <= ay <= ws.y_max
-            and ws.x_min <= bx <= ws.x_max
-            and ws.y_min <= by <= ws.y_max
+            and x0 <= ax <= x1
+            and y0 <= ay <= y1
+            and x0 <= bx <= x1
+            and y0 <= by <= y1
         ):
-            gx, gy = sc.goal
+            (gx, gy), (sx, sy), reach = sc.goal, self.stick_xy, self._goal_reach
+            if (sx - gx) * (sx - gx) + (sy - gy) * (sy - gy) > reach * reach:
+                return None
             d = segment_distance(ax, ay, bx, by, gx, gy)
             if d <= sc.goal_radius:
                 return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
@@ -144,15 +162,14 @@ class WorldOutcomes:
         (wrist, hand) m; `wheels` (left, right) m/s; `drive_force` (robot, person) N, what each
         drive pushed with.
         """
-        x, y = self.robot_xy
-        vx, vy = self.robot_v
-        th = self.robot_th
-        return {
-            "stick": (self.stick_xy[0], self.stick_xy[1], wrap_scalar(self.stick_th)),
+        (x, y), (vx, vy), th = self.robot_xy, self.robot_v, self.robot_th
+        (sx, sy), (px, py), pi = self.stick_xy, self.person_xy, math.pi
+        return {  # angles wrapped as agents.geometry.wrap_scalar does
+            "stick": (sx, sy, (self.stick_th + pi) % TWO_PI - pi),
             "stick_ends": self.wrist_end + self.hand_end,
-            "robot": (x, y, wrap_scalar(th)),
+            "robot": (x, y, (th + pi) % TWO_PI - pi),
             "robot_twist": (vx * math.cos(th) + vy * math.sin(th), self.robot_omega),
-            "human": (self.person_xy[0], self.person_xy[1], self.heading),
+            "human": (px, py, self.heading),
             "human_v": self.person_v,
             "grasp_force": (self.wrist_force, self.hand_force),
             "grasp_stretch": (self.wrist_stretch, self.hand_stretch),
