@@ -5,24 +5,20 @@
     python bench/plan.py --samples --lab-seeds 5   # only the lab trials, seeds 0..4
     python bench/plan.py --samples --lab-scene my_lab.toml   # the same trials in another scene
     python bench/plan.py --samples --lab-seeds 0 --vrnn-checkpoint PATH   # only the VRNN
+    python bench/plan.py --samples 1000 --lab-seeds 10 --lab-robots icmpc,icmpc:paper,icmpc:carry
 
 For each K it times `agent.act(obs)` (the whole tick: velocity estimate, stick pose, belief,
 MPPI, the chosen plan's cost terms and the info for the HUD) for `icmpc` (reference profile),
-`icmpc:paper`, `vanilla` and `vanilla:paper`, and, interleaved call by call in the same loop,
+`icmpc:paper`, `vanilla`, `vanilla:paper`, `icmpc:carry` and `vanilla:carry` (the carry
+profile plans over its own horizon, T = 30), and, interleaved call by call in the same loop,
 the floor tool's numpy MPPI step (`../shared/tools/numpy_mppi_floor.py`, its `icmpc` and
 `vanilla` variants) at K = 100 and 1000. It prints medians, 90th percentiles and the ratio of
 each median to the floor's icmpc median. Figures on a loaded machine are noisy; interleaving
 keeps the ratios fair.
 
-Then, when the authors' VRNN checkpoint is found (`--vrnn-checkpoint`, else
-$COTRANSPORT_VRNN_CHECKPOINT, else ../shared/data/vrnn/model.ckpt beside the repository), it
-times the VRNN robot in float64 and float32, interleaved: one prediction (`VrnnAgent.predict`:
-the 31-state history -> features -> 16 x 120 sampled steps -> 16 candidate paths, their
-rewards, the chosen path) and one whole plan (`act`: stick pose, history, prediction, MPPI
-with K = 100, T = 15, the info), with the team walking 0.2 m/s toward the goal.
-
-Last, it runs the lab trials of IC-MPC (reference profile) with a committed person, from each
-of the three starts and for each side, for `--lab-seeds` seeds (0 skips them), and prints each
+Then it runs the lab trials of IC-MPC (reference profile; `--lab-robots` names others, one
+table each) with a committed person, from each of the three starts and for each side, for
+`--lab-seeds` seeds (0 skips them), and prints each
 trial's outcome, the side the stick passed (winding number of its centre, |w| >= 1/4), the
 most entropy after it passed and how near the stick came to the goal centre (the goal's radius
 is the scene's, 0.25 m in the lab). A trial counts when it ends at the goal, on the person's side,
@@ -52,7 +48,7 @@ from agents.types import Observation  # noqa: E402
 from scenes.loader import load_scene  # noqa: E402
 
 FLOOR = Path(__file__).resolve().parents[2] / "shared" / "tools" / "numpy_mppi_floor.py"
-ROBOTS = ("icmpc", "icmpc:paper", "vanilla", "vanilla:paper")
+ROBOTS = ("icmpc", "icmpc:paper", "vanilla", "vanilla:paper", "icmpc:carry", "vanilla:carry")
 FLOOR_MAX_K = 1000
 STATE0 = (1.0, 1.5, -math.pi / 2)  # the floor tool's robot pose
 HUMAN_VEL = (-0.05, -0.40)  # and person's velocity, m/s
@@ -171,7 +167,7 @@ def p90(xs: list[float]) -> float:
 
 
 def lab_trial(
-    start: str, side: str, seed: int, scene: str = "lab"
+    start: str, side: str, seed: int, scene: str = "lab", robot: str = "icmpc"
 ) -> tuple[str, str, float, float, bool]:
     """One lab trial: (outcome, side passed, most entropy after passing, how near the stick
     came to the goal centre in m, whether it counts)."""
@@ -206,16 +202,17 @@ def lab_trial(
     return kind, passed, h, near, kind == "goal" and passed == side and h < DECIDED_BITS
 
 
-def lab(seeds: int, scene: str = "lab") -> None:
+def lab(seeds: int, scene: str = "lab", robot: str = "icmpc") -> None:
+    name = "icmpc (reference)" if robot == "icmpc" else robot
     print(
-        f"{scene}: icmpc (reference) with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
+        f"{scene}: {name} with committed:SIDE, 40 s, seeds 0..{seeds - 1}: "
         "outcome / side passed / most bits after passing / nearest stick to goal, m"
     )
     ok = [0] * seeds
     for start, side in LAB_TRIALS:
         cells = []
         for seed in range(seeds):
-            kind, passed, h, near, good = lab_trial(start, side, seed, scene)
+            kind, passed, h, near, good = lab_trial(start, side, seed, scene, robot)
             ok[seed] += good
             cells.append(f"{kind:>9s} {passed:>5s} {h:4.2f} {near:4.2f}{'' if good else ' *'}")
         print(f"  {start:6s} {side:5s} " + " | ".join(cells))
@@ -232,6 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lab-scene", default="lab", help="scene of the lab trials (name or .toml)")
     ap.add_argument("--vrnn-calls", type=int, default=60, help="VRNN calls per case (0: none)")
     ap.add_argument("--vrnn-checkpoint", type=Path, help="the authors' VRNN model.ckpt")
+    ap.add_argument("--lab-robots", default="icmpc", help="controllers of the lab trials, a,b,c")
     a = ap.parse_args(argv)
     floor = load_floor(a.floor)
     print(f"numpy {np.__version__}, T=15, {a.calls} interleaved calls per case, median / p90 ms")
@@ -254,7 +252,8 @@ def main(argv: list[str] | None = None) -> int:
         env = os.environ.get("COTRANSPORT_VRNN_CHECKPOINT")
         vrnn(a.vrnn_checkpoint or Path(env or VRNN_CHECKPOINT), a.vrnn_calls, a.warmup)
     if a.lab_seeds > 0:
-        lab(a.lab_seeds, a.lab_scene)
+        for robot in a.lab_robots.split(","):
+            lab(a.lab_seeds, a.lab_scene, robot.strip())
     return 0
 
 

@@ -127,24 +127,27 @@ def test_stop_rule_at_the_goal() -> None:
 
 
 # -- info, profiles, Vanilla ----------------------------------------------------------------------
-@pytest.mark.parametrize("spec", ["icmpc", "icmpc:paper", "vanilla", "vanilla:paper"])
+@pytest.mark.parametrize(
+    "spec", ["icmpc", "icmpc:paper", "icmpc:carry", "vanilla", "vanilla:paper", "vanilla:carry"]
+)
 def test_info_has_the_documented_entries(spec: str) -> None:
     a = agent(spec, samples=50)
     for i in range(3):
         d = a.act(obs_at(i / 15))
     info = d.info
-    T = 15
+    T = a.config.horizon
     assert info["strategies"] == ("LEFT", "RIGHT")
     assert len(info["posterior"]) == 2 and math.isclose(sum(info["posterior"]), 1.0)
     assert 0.0 <= info["entropy_bits"] <= 1.0
     assert info["mode"] in ("LEFT", "RIGHT") and len(info["winding"]) == 1
     assert info["plan_xy"].shape == (T, 2) and info["plan_u"].shape == (T, 2)
     assert info["rollouts_xy"].shape == (30, T, 2) and info["rollout_costs"].shape == (30,)
-    assert info["plan_frame"] == ("object" if spec.endswith("paper") else "base")
+    assert info["plan_frame"] == ("base" if ":" not in spec else "object")
     for key in ("cost_obs", "cost_ent", "cost_goal", "cost_perturbation", "plan_ms"):
         assert math.isfinite(info[key])
-    total = info["cost_obs"] + info["cost_ent"] + info["cost_goal"] + info["cost_perturbation"]
-    assert math.isclose(info["cost_total"], total)
+    terms = [v for k, v in info.items() if k.startswith("cost_") and k != "cost_total"]
+    assert ("cost_bound" in info) == (":" in spec)  # the workspace: paper and carry
+    assert math.isclose(info["cost_total"], sum(terms))
     assert np.all(np.isfinite(info["rollouts_xy"]))
 
 
@@ -161,7 +164,7 @@ def test_vanilla_has_no_entropy_term_and_icmpc_has_one() -> None:
         make_agent("vanilla", {"vanilla": {"w_ent": "1"}})
 
 
-@pytest.mark.parametrize("spec", ["icmpc", "icmpc:paper"])
+@pytest.mark.parametrize("spec", ["icmpc", "icmpc:paper", "icmpc:carry"])
 def test_same_seed_same_commands(spec: str) -> None:
     a, b, c = agent(spec, 5), agent(spec, 5), agent(spec, 6)
     run = [(a.act(o).command, b.act(o).command, c.act(o).command) for o in map(obs_at, (0, 0.1))]
@@ -185,6 +188,40 @@ def test_profiles_and_overrides() -> None:
         make_agent("icmpc", {"icmpc": {"samples": "0"}})
     with pytest.raises(UnknownNameError, match="paper"):
         make_agent("icmpc:papr", {})
+
+
+def test_the_carry_profile_and_its_vanilla() -> None:
+    c, v = make_agent("icmpc:carry", {}), make_agent("vanilla:carry", {"vanilla": {"samples": 9}})
+    assert c.name == "icmpc:carry" and v.name == "vanilla:carry"
+    assert (c.config.samples, c.config.horizon, c.config.dt) == (1000, 30, 0.25)
+    assert v.config.w_ent == 0.0 and v.config.samples == 9 and v.config.profile == "carry"
+    with pytest.raises(UnknownNameError, match="icmpc:carry"):
+        make_agent("icmpc:cary", {})
+
+
+@pytest.mark.parametrize("spec", ["icmpc:paper", "icmpc:carry"])
+def test_paper_and_carry_stop_once_the_stick_is_in_the_goal_region(spec: str) -> None:
+    a = agent(spec, samples=20)
+    gx, gy = LAB.goal
+    # the person's end of the stick 0.2 m from the goal, its centre 0.66 m (the release's
+    # rule would drive on): the arm and the stick point -x from a robot facing -y
+    pose = (gx + 0.2 + 0.9144 + 0.30, gy - 0.0214, -math.pi / 2)
+    _, (hx, hy) = stick_ends(np.array(stick_pose_scalar(pose, LAB.wrist_xy, 0.0, 0.9144)), 0.9144)
+    assert math.hypot(hx - gx, hy - gy) == pytest.approx(0.2)
+    assert a.act(obs_at(0.0, pose=pose, yaw=0.0)).command == STOP
+    far = (pose[0] + 0.2, pose[1], pose[2])  # 0.4 m: outside the 0.25 m goal region
+    assert a.act(obs_at(0.1, pose=far, yaw=0.0)).command != STOP
+
+
+def test_in_the_paper_profile_a_robot_that_stands_still_says_nothing() -> None:
+    a = agent("icmpc:paper")
+    still = a.act(obs_at(0.0, v_robot=(0.0, 0.0), v_human=(0.0, 0.0))).info
+    b = agent("icmpc:paper")
+    moving = b.act(
+        obs_at(0.0, pose=(1.2572, 1.5786, -1.0), v_robot=(0.3, 0.0), v_human=(0.0, 0.0))
+    ).info
+    assert still["posterior"] == pytest.approx((0.5, 0.5))  # the reference: the heading counts
+    assert moving["posterior"][0] > 0.6  # driving +x around the box's left: LEFT
 
 
 def test_paper_profile_remembers_the_path() -> None:
@@ -306,7 +343,7 @@ def test_some_nan_costs_are_dropped_and_counted() -> None:
     w=st.floats(-2, 2),
     hvx=st.floats(-1, 1),
     hvy=st.floats(-1, 1),
-    paper=st.booleans(),
+    spec=st.sampled_from(["icmpc", "icmpc:paper", "icmpc:carry"]),
 )
 def test_commands_always_within_bounds(
     x: float,
@@ -317,9 +354,9 @@ def test_commands_always_within_bounds(
     w: float,
     hvx: float,
     hvy: float,
-    paper: bool,
+    spec: str,
 ) -> None:
-    a = agent("icmpc:paper" if paper else "icmpc", samples=20)
+    a = agent(spec, samples=20)
     for i in range(3):
         d = a.act(obs_at(i / 15, pose=(x, y, th), v_robot=(v, w), v_human=(hvx, hvy), yaw=yaw))
         assert 0.0 <= d.command.v <= 0.3 and -1.0 <= d.command.omega <= 1.0

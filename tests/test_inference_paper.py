@@ -46,10 +46,12 @@ def test_active_obstacle_is_the_nearest_not_passed() -> None:
 
 
 def test_most_likely_directions() -> None:
-    p = np.array([0.5, 1.0])  # behind the obstacle: n(o - p) = (0, -1)
-    mu = paper.nominal_directions(p, [0.0], OBSTACLE, GOAL)[0]
+    p = np.array([0.5, 1.0])  # 1 m behind the obstacle: o - p = (0, -1)
+    mu = paper.nominal_vectors(p, [0.0], OBSTACLE, GOAL)[0]
     s = math.sin(math.pi / 3)
     np.testing.assert_allclose(mu, [[s, -0.5], [-s, -0.5]], atol=1e-15)  # LEFT to +x
+    far = paper.nominal_vectors([0.5, 2.0], [0.0], OBSTACLE, GOAL)[0]
+    np.testing.assert_allclose(far, 2.0 * mu, atol=1e-15)  # the raw vector po: 2 m, twice
     after = paper.nominal_directions([1.5, -1.0], [-0.3], OBSTACLE, GOAL)[0]
     to_goal = np.array([-1.0, -1.5]) / math.hypot(1.0, 1.5)
     np.testing.assert_allclose(after, [to_goal, to_goal], atol=1e-15)
@@ -63,18 +65,31 @@ def test_most_likely_directions() -> None:
 def test_likelihood_is_a_density_over_direction() -> None:
     th = np.linspace(-math.pi, math.pi, 20001)[:-1]
     for p, w in (([0.5, 1.0], [0.0]), ([0.9, 0.3], [-0.1]), ([1.5, -1.0], [-0.4])):
-        dens = paper.action_likelihood(0.7 * unit_heading(th), p, w, OBSTACLE, GOAL, kappa=2.0)
-        np.testing.assert_allclose(dens.mean(axis=0) * 2 * math.pi, 1.0, atol=1e-9)
-    slow = paper.action_likelihood([0.05, 0.0], [0.5, 1.0], [0.0], OBSTACLE, GOAL)
-    np.testing.assert_allclose(slow, 1 / (2 * math.pi))
+        for speed in (0.05, 0.7, 30.0):
+            dens = paper.action_likelihood(speed * unit_heading(th), p, w, OBSTACLE, GOAL)
+            np.testing.assert_allclose(dens.mean(axis=0) * 2 * math.pi, 1.0, atol=1e-9)
+    still = paper.action_likelihood([0.0, 0.0], [0.5, 1.0], [0.0], OBSTACLE, GOAL)
+    np.testing.assert_allclose(still, 1 / (2 * math.pi))
     centre = paper.action_likelihood([0.3, 0.0], OBSTACLE[0], [0.0], OBSTACLE, GOAL)
     np.testing.assert_allclose(centre, 1 / (2 * math.pi))
 
 
+def test_evidence_grows_with_speed_and_with_the_distance_to_the_obstacle() -> None:
+    def log_odds(p: list[float], v: list[float]) -> float:
+        post = paper.posterior(p, v, [0.0, 0.0], [0.0], OBSTACLE, GOAL)[0]
+        return math.log(post[0] / post[1])
+
+    # the paper's exponent a . R(+-pi/3) po: log-odds sqrt(3) |a| |po| sin(angle po -> a)
+    assert log_odds([0.5, 1.0], [0.4, 0.0]) == pytest.approx(math.sqrt(3) * 0.4 * 1.0)
+    assert log_odds([0.5, 1.0], [0.8, 0.0]) == pytest.approx(2 * log_odds([0.5, 1.0], [0.4, 0.0]))
+    assert log_odds([0.5, 2.0], [0.4, 0.0]) == pytest.approx(2 * log_odds([0.5, 1.0], [0.4, 0.0]))
+    assert log_odds([0.5, 1.0], [0.01, 0.0]) < 0.02  # a person standing still: no evidence
+
+
 def test_posterior_follows_the_actions_and_the_path() -> None:
-    p = np.array([0.5, 1.0])
-    toward_left = paper.posterior(p, [0.3, -0.3], [0.3, -0.3], [0.0], OBSTACLE, GOAL)
-    toward_right = paper.posterior(p, [-0.3, -0.3], [-0.3, -0.3], [0.0], OBSTACLE, GOAL)
+    p = np.array([0.5, 1.6])
+    toward_left = paper.posterior(p, [0.5, -0.5], [0.3, -0.1], [0.0], OBSTACLE, GOAL)
+    toward_right = paper.posterior(p, [-0.5, -0.5], [-0.3, -0.1], [0.0], OBSTACLE, GOAL)
     still = paper.posterior(p, [0.0, 0.0], [0.0, 0.0], [0.0], OBSTACLE, GOAL)
     assert toward_left[0, 0] > 0.9 and toward_right[0, 1] > 0.9
     np.testing.assert_allclose(still, [[0.5, 0.5]])
@@ -86,8 +101,8 @@ def test_entropy_falls_along_a_left_pass() -> None:
     t = np.linspace(0, 1, 60)
     path = np.stack([0.5 + 0.7 * np.sin(math.pi * t), 1.0 - 2.5 * t], axis=1)
     w = wn.cumulative_winding(path, OBSTACLE)
-    heading = np.arctan2(np.gradient(path[:, 1]), np.gradient(path[:, 0]))
-    h = paper.entropy_of_rollout(path, heading, [0.0, -0.5], w, OBSTACLE, GOAL)
+    v = np.gradient(path, axis=0) * 60 / 10  # walked in 10 s
+    h = paper.entropy_of_rollout(path, v, [0.0, -0.5], w, OBSTACLE, GOAL)
     assert h[0] > 0.3 and np.all(h[w[:, 0] <= -0.25] == 0.0)
 
 
@@ -140,19 +155,17 @@ def test_fused_entropy_agrees_with_the_plain_functions(m: int) -> None:
     rng = np.random.default_rng(10 + m)
     obstacles, g = rng.uniform(-1.5, 1.5, (m, 2)), np.array([0.5, -2.5])
     p = rng.uniform(-2.5, 2.5, (40, 15, 2))
-    th = rng.uniform(-7, 7, (40, 15))
+    vr = rng.uniform(-0.3, 0.3, (40, 15, 2))
     w = rng.uniform(-0.4, 0.4, (40, 15, m))
     vh_rows = rng.uniform(-0.5, 0.5, (40, 15, 2))
     for vh in (np.array([0.0, 0.0]), np.array([0.1, -0.4]), vh_rows):
-        fused = paper.entropy_of_rollout(p, th, vh, w, obstacles, g)
-        vflat = vh.reshape(-1, 2)
+        fused = paper.entropy_of_rollout(p, vr, vh, w, obstacles, g)
+        vflat = np.broadcast_to(vh, p.shape).reshape(-1, 2)
         post = paper.posterior(
-            p.reshape(-1, 2), vflat, unit_heading(th).reshape(-1, 2), w.reshape(-1, m), obstacles, g
+            p.reshape(-1, 2), vflat, vr.reshape(-1, 2), w.reshape(-1, m), obstacles, g
         )
         assert fused.shape == (40, 15)
         np.testing.assert_allclose(fused.ravel(), paper.entropy_bits(post), atol=1e-12)
-        with_dir = paper.entropy_of_rollout(p, 0.0, vh, w, obstacles, g, robot_dir=unit_heading(th))
-        np.testing.assert_allclose(with_dir, fused, atol=1e-12)
         assert np.all(fused <= m + 1e-12)
 
 
@@ -164,15 +177,15 @@ winding = st.one_of(st.sampled_from([0.0, 0.25, -0.25, 0.5]), finite)
 
 
 @settings(max_examples=300, deadline=None)
-@given(p=point, vh=velocity, vr=velocity, w1=winding, w2=winding, heading=finite)
-def test_no_nan_leaves_the_paper_inference(p, vh, vr, w1, w2, heading) -> None:  # type: ignore[no-untyped-def]
+@given(p=point, vh=velocity, vr=velocity, w1=winding, w2=winding)
+def test_no_nan_leaves_the_paper_inference(p, vh, vr, w1, w2) -> None:  # type: ignore[no-untyped-def]
     obstacles = np.array([OBSTACLE[0], [0.0, 0.0]])
     for obs, w in ((OBSTACLE, np.array([w1])), (obstacles, np.array([w1, w2]))):
         m = obs.shape[0]
         post = paper.posterior(p, vh, vr, w, obs, GOAL)
         lik = paper.action_likelihood(vh, p, w, obs, GOAL)
         h = paper.entropy_bits(post)
-        fused = paper.entropy_of_rollout(np.array(p), heading, np.array(vh), w, obs, GOAL)
+        fused = paper.entropy_of_rollout(np.array(p), np.array(vr), np.array(vh), w, obs, GOAL)
         for a in (post, lik, h, fused, paper.prior(w)):
             assert np.all(np.isfinite(a))
         np.testing.assert_allclose(post.sum(axis=1), 1.0, atol=1e-12)

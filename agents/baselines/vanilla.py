@@ -2,9 +2,10 @@
 
 `vanilla` uses the reference profile (the released Vanilla-MPC: base-only rollout, J_obs on
 the base, terminal |base_T - g|^2); `vanilla:paper` the paper profile's object-based model and
-costs, discount 0.95. Every other parameter is `IcmpcConfig`'s, overridable with
-`--set vanilla.KEY=VALUE`. The belief entries of `Decision.info` are still filled (the HUD
-shows what IC-MPC would infer), but they never enter the cost.
+costs, discount 0.95; `vanilla:carry` the carry profile's rollouts of the team and its costs.
+Every other parameter is `IcmpcConfig`'s, overridable with `--set vanilla.KEY=VALUE`. The
+belief entries of `Decision.info` are still filled (the HUD shows what IC-MPC would infer),
+but they never enter the cost.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from agents.config import ConfigError
-from agents.icmpc.controller import IcmpcAgent, IcmpcConfig, build_config
+from agents.icmpc.controller import IcmpcAgent, IcmpcConfig, build_config, profile_name
 
 __all__ = ["VanillaMpcAgent", "make_vanilla"]
 
@@ -39,7 +40,8 @@ class VanillaMpcAgent(IcmpcAgent):
 def make_vanilla(
     variant: str | None, overrides: Mapping[str, Mapping[str, Any]]
 ) -> VanillaMpcAgent:
-    """Registry factory: `vanilla` (reference profile) or `vanilla:paper`; `--set vanilla.K=V`."""
+    """Registry factory: `vanilla` (reference profile), `vanilla:paper` or `vanilla:carry`;
+    `--set vanilla.K=V`."""
     section = {"w_ent": 0.0, **dict(overrides.get("vanilla") or {})}
     cfg = build_config(variant, section, "vanilla")
-    return VanillaMpcAgent(cfg, "vanilla" if cfg.profile == "reference" else "vanilla:paper")
+    return VanillaMpcAgent(cfg, profile_name("vanilla", cfg))

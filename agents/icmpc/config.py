@@ -1,11 +1,12 @@
-"""The IC-MPC planner's parameters: `IcmpcConfig`, its validation and the two profiles.
+"""The IC-MPC planner's parameters: `IcmpcConfig`, its validation and the three profiles.
 
 `IcmpcConfig` holds every parameter of the planner and every cost weight (method.md §4, §5);
 its defaults are the reference profile. An invalid value raises `ValueError` naming the field
 and what was expected, at construction and on every `dataclasses.replace` (live tuning).
 
-* `profile_config(profile)`: the defaults of "reference" (the released controller) or
-  "paper" (the paper's controller: discount 0.95).
+* `profile_config(profile)`: the defaults of "reference" (the released controller), "paper"
+  (the paper's controller: discount 0.95, the workspace as a constraint) or "carry" (rollouts
+  of the whole team and costs on what can hit something, `CARRY`: its settings for the lab).
 * `build_config(variant, section, where)`: the config a registry factory builds, from the
   variant of a robot spec (`icmpc:paper`) and its `--set where.KEY=VALUE` overrides.
 
@@ -27,19 +28,56 @@ __all__ = [
     "VELOCITY_SOURCES",
     "IcmpcConfig",
     "build_config",
+    "carry_config",
     "profile_config",
 ]
 
 
-PROFILES = ("reference", "paper")
+PROFILES = ("reference", "paper", "carry")
 VELOCITY_SOURCES = ("difference", "measured")
+
+
+_POSITIVE = (
+    "dt",
+    "temperature",
+    "noise_v",
+    "noise_omega",
+    "clearance",
+    "omega_max",
+    "band",
+    "hit_gap",
+    "wheel_separation",
+    "wheel_speed_max",
+    "wheel_accel",
+    "person_lean",
+)  # checked > 0
+_NON_NEGATIVE = (
+    "w_obs",
+    "w_ent",
+    "w_goal",
+    "stop_base_radius",
+    "stop_object_radius",
+    "w_bound",
+    "bound_margin_base",
+    "bound_margin_stick",
+    "w_time",
+    "c_hit",
+    "c_fence",
+    "goal_margin",
+    "base_radius",
+    "person_radius",
+    "stick_radius",
+    "person_tau",
+    "person_speed",
+    "slip_speed",
+)  # checked >= 0
 
 
 @dataclass(frozen=True)
 class IcmpcConfig:
     """Every planner parameter and cost weight. Defaults are the reference profile (§4)."""
 
-    profile: str = "reference"  # "reference" (method.md §4) or "paper" (§5)
+    profile: str = "reference"  # "reference" (method.md §4), "paper" (§5) or "carry"
     samples: int = 100  # K, sampled control sequences per plan
     horizon: int = 15  # T, steps per rollout
     dt: float = 0.25  # s, rollout step
@@ -56,6 +94,27 @@ class IcmpcConfig:
     clearance: float = 0.5  # delta, m: J_obs = max(0, -log2(d / delta))
     stop_base_radius: float = 0.1  # m, stop when the base is this close to the goal
     stop_object_radius: float = 0.25  # m, or when the stick centre is this close
+    w_bound: float = 100.0  # per m per state beyond the margins (paper); per s at e = 1 (carry)
+    bound_margin_base: float = 0.0  # m, the base centre kept this far inside the workspace
+    bound_margin_stick: float = 0.05  # m, the stick ends kept this far inside (the geofence's)
+    # the carry profile's model and costs (agents.icmpc.team, agents.icmpc.team_cost)
+    w_time: float = 1.0  # carry: cost per s before the goal
+    c_hit: float = 100.0  # carry: cost of a step with a collision or a stick end outside
+    c_fence: float = 10.0  # carry: cost of a step with a point past its geofence margin
+    band: float = 0.15  # m, carry: the workspace cost rises over this band inside the margins
+    hit_gap: float = 0.02  # m, carry: a smaller gap to an obstacle counts as a collision
+    goal_margin: float = 0.03  # m, carry: the stick aims this far inside the goal region
+    base_radius: float = 0.24  # m, carry: the base footprint's circumscribed circle
+    person_radius: float = 0.2  # m, carry: the person's body about their end of the stick
+    stick_radius: float = 0.015  # m, carry: half the stick's thickness
+    wheel_separation: float = 0.3153  # m, carry: the Stretch's (agents.diffdrive)
+    wheel_speed_max: float = 0.3  # m/s, carry: per wheel
+    wheel_accel: float = 0.12  # m/s^2, carry: per-wheel ramp, as the world models it
+    slip_speed: float = 0.0  # m/s, carry: a person's pace past the wrist that drags the base
+    # (0: the wheels always hold; the world's grip gives 100 N / (70 kg / 0.12 s) = 0.17 m/s)
+    person_tau: float = 1.0  # s, carry: the person's velocity turns to their intent (0: held)
+    person_speed: float = 0.5  # m/s, carry: the least speed of the person's intent
+    person_lean: float = 0.02  # carry: |P(LEFT) - P(RIGHT)| from which the intent is firm
     velocity_window: float = 0.1  # s, finite-difference span of the person's velocity
     human_velocity: str = "difference"  # "difference" (the study) or "measured" (obs field)
     show_rollouts: int = 30  # sampled rollouts copied into Decision.info
@@ -70,14 +129,14 @@ class IcmpcConfig:
         )
         for name in ("samples", "horizon"):
             _check(getattr(self, name) >= 1, name, "an integer >= 1", getattr(self, name))
-        for name in ("dt", "temperature", "noise_v", "noise_omega", "clearance", "omega_max"):
+        for name in _POSITIVE:
             _check(getattr(self, name) > 0, name, "a positive number", getattr(self, name))
         _check(0 < self.discount <= 1, "discount", "gamma in (0, 1]", self.discount)
         _check(self.v_min <= self.v_max, "v_max", f"a speed >= v_min = {self.v_min}", self.v_max)
         _check(
             self.omega_max * self.dt < math.pi, "omega_max", "omega_max * dt < pi", self.omega_max
         )
-        for name in ("w_obs", "w_ent", "w_goal", "stop_base_radius", "stop_object_radius"):
+        for name in _NON_NEGATIVE:
             _check(getattr(self, name) >= 0, name, "a number >= 0", getattr(self, name))
         _check(
             self.velocity_window >= 0, "velocity_window", "a duration >= 0 s", self.velocity_window
@@ -90,13 +149,39 @@ def _check(ok: bool, name: str, expected: str, got: Any) -> None:
         raise ValueError(f"{name}: expected {expected}, got {got!r}")
 
 
+def carry_config() -> IcmpcConfig:
+    """The carry profile's settings for the lab (agents/icmpc/team_cost.py names the terms).
+
+    The horizon, 30 steps of 0.25 s = 7.5 s, covers the 2.25 m a base at 0.3 m/s needs to take
+    the whole stick past the box from behind it; 1000 samples at the release's noise cover that
+    horizon. The weights are per second, so changing dt keeps their meaning: a second of delay
+    costs 1 (w_time), a metre still to walk to the goal 3.3 (1 / 0.3 m/s, w_goal), a second at
+    half the clearance of 0.2 m from an obstacle 2 (w_obs), a second of one bit of entropy 1
+    (w_ent), a second at the geofence margin 20 (w_bound); no discount.
+    """
+    return IcmpcConfig(
+        profile="carry",
+        samples=1000,
+        horizon=30,
+        dt=0.25,
+        discount=1.0,
+        w_obs=2.0,
+        w_ent=1.0,
+        w_goal=3.3,
+        w_bound=20.0,
+        clearance=0.2,
+    )
+
+
 def profile_config(profile: str | None) -> IcmpcConfig:
-    """The defaults of a profile: "reference" (None) or "paper" (discount 0.95)."""
+    """The defaults of a profile: "reference" (None), "paper" (discount 0.95) or "carry"."""
     name = profile or "reference"
     if name not in PROFILES:
         raise ValueError(f"profile: expected one of {PROFILES}, got {name!r}")
     if name == "paper":
         return IcmpcConfig(profile="paper", discount=0.95)
+    if name == "carry":
+        return carry_config()
     return IcmpcConfig()
 
 
@@ -110,7 +195,7 @@ def build_config(variant: str | None, section: Mapping[str, Any] | None, where: 
     profile = str(table.pop("profile", None) or variant or "reference")
     if profile not in PROFILES:
         raise UnknownNameError(
-            f"unknown robot '{where}:{profile}'; expected {where} (the reference profile) "
-            f"or {where}:paper"
+            f"unknown robot '{where}:{profile}'; expected {where} (the reference profile), "
+            f"{where}:paper or {where}:carry"
         )
     return apply_overrides(profile_config(profile), table, where)

@@ -1,18 +1,24 @@
 """IC-MPC on the robot: the `IcmpcAgent` (Agent protocol) and its registry factory.
 
-Two profiles (method.md §4, §5), chosen by `IcmpcConfig.profile`:
+Three profiles, chosen by `IcmpcConfig.profile`:
 
-* `reference`, the controller as released: MPPI over the base only (exact unicycle arcs), the
-  stick rigid with the base (wrist pose and yaw frozen at their measured values), the person's
-  velocity held constant, J_obs on the base, the reference posterior's entropy at the object
-  centre, terminal |base_T - g|^2, no discount, stop rule. One obstacle.
-* `paper`, the controller as the paper states it: the quasistatic stick model of
+* `reference` (method.md §4), the controller as released: MPPI over the base only (exact
+  unicycle arcs), the stick rigid with the base (wrist pose and yaw frozen at their measured
+  values), the person's velocity held constant, J_obs on the base, the reference posterior's
+  entropy at the object centre, terminal |base_T - g|^2, no discount, stop rule. One obstacle.
+* `paper` (§5), the controller as the paper states it: the quasistatic stick model of
   `agents.icmpc.dynamics.StickRollout` (the wrist end moves with the base, the person's end
-  with their constant predicted velocity), J_obs against the nearest obstacle on the stick
-  centre and also on the base and the person's end (`agents.icmpc.costs.PaperCost`), the
-  paper's posterior with path memory (the winding numbers of the trial so far plus those
-  swept along each rollout), terminal |p_T - g|^2 on the stick centre, discount 0.95.
-  Any number of obstacles.
+  with their constant predicted velocity), the paper's costs on the stick centre
+  (`agents.icmpc.costs.PaperCost`, with the workspace as a constraint), the paper's posterior
+  with path memory and the robot's velocity as its action, discount 0.95 from k = 0, stop once
+  the stick is in the goal region. Any number of obstacles. `agents.icmpc.paper` says why.
+* `carry`, beyond the paper: rollouts of the whole team (`agents.icmpc.team.TeamRollout`: the
+  Stretch's wheels, the free wrist with its stops, the stick, the person's end; the person's
+  velocity turning toward the paper's most likely action of the side their own action makes
+  likelier, `Intent`) and costs on what can hit something (`agents.icmpc.team_cost.TeamCost`:
+  the swept stick, base and person against every obstacle, the workspace before the geofence,
+  the goal reached by any point of the stick, the paper's entropy). `config.carry_config` has
+  its settings. Any number of obstacles.
 
 The agent sees the `Observation` and the `Scene` only. The stick pose comes from the wrist
 through `agents.geometry`. The person's velocity is estimated as in the study, by a finite
@@ -34,8 +40,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from agents.config import ConfigError
-from agents.geometry import stick_ends, stick_pose_scalar, tf_robot_obj
+from agents.geometry import segment_distance, stick_ends, stick_pose_scalar, tf_robot_obj
 from agents.icmpc import paper, reference, winding
+from agents.icmpc.clearance import scene_shapes
 from agents.icmpc.config import (
     PROFILES,
     VELOCITY_SOURCES,
@@ -46,7 +53,10 @@ from agents.icmpc.config import (
 from agents.icmpc.costs import PaperCost, ReferenceCost
 from agents.icmpc.dynamics import StickRollout, UnicycleRollout
 from agents.icmpc.info import DEBUG_KEYS, belief_info, plan_info
+from agents.icmpc.intent import person_intent
 from agents.icmpc.mppi import FloatArray, Mppi
+from agents.icmpc.team import UX, UY, TeamRollout
+from agents.icmpc.team_cost import TeamCost, TeamWeights
 from agents.types import STOP, Decision, Observation, RobotCommand
 
 if TYPE_CHECKING:
@@ -142,22 +152,7 @@ class IcmpcAgent:
                 f"has {m}; use the paper profile ({self.name.split(':')[0]}:paper) for several"
             )
         self.labels = tuple(winding.strategy_label(s) for s in winding.strategies(m))
-        self.rollout_model = (StickRollout if cfg.profile == "paper" else UnicycleRollout)(cfg.dt)
-        cost_cls = PaperCost if cfg.profile == "paper" else ReferenceCost
-        self.cost = cost_cls(cfg.w_obs, cfg.w_ent, cfg.w_goal, cfg.clearance)
-        self.mppi = Mppi(
-            np.array([cfg.noise_v, cfg.noise_omega]),
-            cfg.samples,
-            cfg.horizon,
-            rng,
-            temperature=cfg.temperature,
-            u_min=np.array([cfg.v_min, -cfg.omega_max]),
-            u_max=np.array([cfg.v_max, cfg.omega_max]),
-            rollout=self.rollout_model,
-            running_cost=self.cost.running,
-            terminal_cost=self.cost.terminal,
-            discount=cfg.discount,
-        )
+        self.rollout_model, self.cost, self.mppi = _planner(cfg, scene, rng)
         self.tracker = winding.WindingTracker(self.obstacles, self.goal)
         self.velocity = VelocityEstimator(cfg.velocity_window)
 
@@ -178,10 +173,14 @@ class IcmpcAgent:
             raise ValueError(f"{', '.join(bad)}: not tunable live; expected {self.RETUNABLE}")
         cfg = replace(self.config, **changes)
         self.config = cfg
-        if self.mppi is not None:
+        if self.mppi is None:
+            return cfg
+        if isinstance(self.cost, TeamCost):
+            self.cost.k = team_weights(cfg)
+        else:
             self.cost.w_obs, self.cost.w_ent = float(cfg.w_obs), float(cfg.w_ent)
             self.cost.w_goal, self.cost.clearance = float(cfg.w_goal), float(cfg.clearance)
-            self.mppi.K, self.mppi.lam = int(cfg.samples), float(cfg.temperature)
+        self.mppi.K, self.mppi.lam = int(cfg.samples), float(cfg.temperature)
         return cfg
 
     # -- one tick --------------------------------------------------------------------------------
@@ -197,17 +196,20 @@ class IcmpcAgent:
         obj = stick_pose_scalar(obs.tf_map_robot, scene.wrist_xy, obs.wrist_yaw, scene.stick_length)
         p_now = np.array(obj[:2])
         w_now = self.tracker.update(p_now)
-        post = self._posterior_now(p_now, th, v_h, w_now)
+        v_r = float(obs.v_robot[0])  # odometry's forward speed, m/s (finite: checked above)
+        post = self._posterior_now(p_now, th, v_r, v_h, w_now)
         info = belief_info(cfg.profile, self.labels, post, w_now, v_h)
-        gx, gy = self.goal
-        if (
-            math.hypot(x - gx, y - gy) < cfg.stop_base_radius
-            or math.hypot(obj[0] - gx, obj[1] - gy) < cfg.stop_object_radius
-        ):
+        if self._done(obs, obj):
             info.update(stopped=True, plan_ms=1e3 * (time.perf_counter() - t0))
             return Decision(STOP, info)
-        state0 = np.array([x, y, th])
-        self._set_context(obs, p_now, w_now, v_h)
+        if isinstance(self.rollout_model, TeamRollout):
+            state0 = self.rollout_model.start(obs.tf_map_robot, obs.v_robot, obs.wrist_yaw, v_h)
+            self.rollout_model.intent = person_intent(
+                self.config, self.obstacles, self.goal, p_now, w_now, v_h, state0[UX : UY + 1]
+            )
+        else:
+            state0 = np.array([x, y, th])
+        self._set_context(obs, p_now, w_now, v_h, state0)
         u = self.mppi.command(state0, u_last=np.array(obs.v_robot, dtype=np.float64))
         info.update(plan_info(self.mppi, self.cost, cfg, state0))
         info["plan_ms"] = 1e3 * (time.perf_counter() - t0)
@@ -219,26 +221,68 @@ class IcmpcAgent:
         hx, hy, _ = obs.tf_map_human
         return self.velocity.update(obs.t - obs.mocap_age, hx, hy)
 
+    def _done(self, obs: Observation, obj: tuple[float, float, float]) -> bool:
+        """The stop rule. Reference: the release's (the base within `stop_base_radius` of the
+        goal or the stick centre within `stop_object_radius`). Paper: the task is done once
+        any point of the stick is within the scene's goal radius (the paper's success)."""
+        cfg, scene = self.config, self._scene
+        assert scene is not None
+        gx, gy = self.goal
+        if cfg.profile == "reference":
+            x, y, _ = obs.tf_map_robot
+            return (
+                math.hypot(x - gx, y - gy) < cfg.stop_base_radius
+                or math.hypot(obj[0] - gx, obj[1] - gy) < cfg.stop_object_radius
+            )
+        (ax, ay), (bx, by) = stick_ends(np.array(obj), scene.stick_length)
+        return segment_distance(ax, ay, bx, by, gx, gy) <= scene.goal_radius
+
     def _posterior_now(
-        self, p_now: FloatArray, th: float, v_h: tuple[float, float], w_now: FloatArray
+        self,
+        p_now: FloatArray,
+        th: float,
+        v_r: float,
+        v_h: tuple[float, float],
+        w_now: FloatArray,
     ) -> FloatArray:
-        """The posterior the planner's cost sees at the current state, `(2^m,)`."""
+        """The posterior the planner's cost sees at the current state, `(2^m,)`: the robot's
+        action is its unit heading (reference) or its velocity, odometry speed v_r (paper)."""
         m = self.obstacles.shape[0]
         if m == 0:
             return np.ones(1)
-        heading = (math.cos(th), math.sin(th))
-        if self.config.profile == "paper":
-            out: FloatArray = paper.posterior(
-                p_now, v_h, heading, w_now, self.obstacles, self.goal
-            )[0]
+        if self.config.profile != "reference":
+            u = (v_r * math.cos(th), v_r * math.sin(th))
+            out: FloatArray = paper.posterior(p_now, v_h, u, w_now, self.obstacles, self.goal)[0]
             return out
+        heading = (math.cos(th), math.sin(th))
         return reference.posterior(p_now, v_h, heading, self.obstacles[0], self.goal)[0]
 
     def _set_context(
-        self, obs: Observation, p_now: FloatArray, w_now: FloatArray, v_h: tuple[float, float]
+        self,
+        obs: Observation,
+        p_now: FloatArray,
+        w_now: FloatArray,
+        v_h: tuple[float, float],
+        state0: FloatArray,
     ) -> None:
         scene = self._scene
         assert scene is not None
+        ws, cfg = scene.workspace, self.config
+        bounds = (ws.x_min, ws.x_max, ws.y_min, ws.y_max)
+        margins = (cfg.bound_margin_base, cfg.bound_margin_stick)
+        if isinstance(self.cost, TeamCost):
+            self.cost.context(
+                state0,
+                self.obstacles,
+                w_now,
+                scene.goal,
+                scene.goal_radius,
+                scene.stick_length,
+                bounds,
+                margins,
+                math.hypot(*scene.wrist_xy),
+            )
+            return
         if isinstance(self.cost, PaperCost):
             assert isinstance(self.rollout_model, StickRollout)
             tf_obj = np.array(
@@ -248,13 +292,104 @@ class IcmpcAgent:
             )
             _, hand = stick_ends(tf_obj, scene.stick_length)
             self.rollout_model.context(scene.wrist_xy, hand, v_h, scene.stick_length)
-            self.cost.context(self.obstacles, self.goal, p_now, w_now, v_h, scene.stick_length)
+            self.cost.context(
+                self.obstacles,
+                self.goal,
+                p_now,
+                w_now,
+                v_h,
+                scene.stick_length,
+                obs.tf_map_robot[2],
+                bounds,
+                margins,
+            )
         else:
             r = tf_robot_obj(np.asarray(scene.wrist_xy), obs.wrist_yaw, scene.stick_length)
             self.cost.context(self.obstacles, self.goal, r[:2], v_h)
 
 
+Model = UnicycleRollout | TeamRollout
+Cost = ReferenceCost | PaperCost | TeamCost
+
+
+def _planner(cfg: IcmpcConfig, scene: Scene, rng: np.random.Generator) -> tuple[Model, Cost, Mppi]:
+    """The profile's rollout model, its cost and the MPPI planner over them (one draw from
+    `rng` for the initial plan)."""
+    bounds = np.array([cfg.v_min, -cfg.omega_max]), np.array([cfg.v_max, cfg.omega_max])
+    sigma = np.array([cfg.noise_v, cfg.noise_omega])
+    common: dict[str, Any] = {
+        "temperature": cfg.temperature,
+        "u_min": bounds[0],
+        "u_max": bounds[1],
+    }
+    if cfg.profile == "reference":
+        model: Model = UnicycleRollout(cfg.dt)
+        ref = ReferenceCost(cfg.w_obs, cfg.w_ent, cfg.w_goal, cfg.clearance)
+        mppi = Mppi(
+            sigma,
+            cfg.samples,
+            cfg.horizon,
+            rng,
+            rollout=model,
+            **common,
+            running_cost=ref.running,
+            terminal_cost=ref.terminal,
+            discount=cfg.discount,
+        )
+        return model, ref, mppi
+    cost: PaperCost | TeamCost
+    if cfg.profile == "carry":
+        model = TeamRollout(
+            cfg.dt,
+            scene.wrist_xy,
+            scene.stick_length,
+            scene.wrist_yaw_limits,
+            cfg.wheel_separation,
+            cfg.wheel_speed_max,
+            cfg.wheel_accel,
+            cfg.slip_speed,
+            with_yaw=False,
+        )
+        cost = TeamCost(team_weights(cfg), scene_shapes(scene))
+    else:
+        model = StickRollout(cfg.dt)
+        cost = PaperCost(cfg.w_obs, cfg.w_ent, cfg.w_goal, cfg.clearance, cfg.discount, cfg.w_bound)
+    return (
+        model,
+        cost,
+        Mppi(sigma, cfg.samples, cfg.horizon, rng, rollout=model, cost=cost, **common),
+    )
+
+
+def team_weights(cfg: IcmpcConfig) -> TeamWeights:
+    """The carry cost's weights and sizes from a config (`agents.icmpc.team_cost`)."""
+    return TeamWeights(
+        cfg.dt,
+        cfg.w_obs,
+        cfg.w_ent,
+        cfg.w_time,
+        cfg.w_goal,
+        cfg.w_bound,
+        cfg.clearance,
+        cfg.hit_gap,
+        cfg.c_hit,
+        cfg.c_fence,
+        cfg.band,
+        cfg.goal_margin,
+        cfg.discount,
+        cfg.base_radius,
+        cfg.person_radius,
+        cfg.stick_radius,
+    )
+
+
+def profile_name(base: str, cfg: IcmpcConfig) -> str:
+    """`icmpc` for the reference profile, `icmpc:paper`, `icmpc:carry` for the others."""
+    return base if cfg.profile == "reference" else f"{base}:{cfg.profile}"
+
+
 def make_icmpc(variant: str | None, overrides: Mapping[str, Mapping[str, Any]]) -> IcmpcAgent:
-    """Registry factory: `icmpc` (reference profile) or `icmpc:paper`; `--set icmpc.KEY=V`."""
+    """Registry factory: `icmpc` (reference profile), `icmpc:paper` or `icmpc:carry`;
+    `--set icmpc.KEY=V`."""
     cfg = build_config(variant, overrides.get("icmpc"), "icmpc")
-    return IcmpcAgent(cfg, "icmpc" if cfg.profile == "reference" else "icmpc:paper")
+    return IcmpcAgent(cfg, profile_name("icmpc", cfg))
