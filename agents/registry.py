@@ -42,8 +42,8 @@ HUMANS: dict[str, str] = {
 # the bare name, an upper-case word stands for a value (population:K). Names not listed take no
 # variant. A factory that learns a variant adds it here, one word.
 VARIANTS: dict[str, tuple[str, ...]] = {
-    "icmpc": ("", "paper"),
-    "vanilla": ("", "paper"),
+    "icmpc": ("", "paper", "carry"),
+    "vanilla": ("", "paper", "carry"),
     "committed": ("left", "right", "random"),
     "switcher": ("", "left", "right", "random"),
     "hesitant": ("", "left", "right", "random", "SPEC"),

@@ -45,10 +45,14 @@ def _meta(path: Path) -> dict:
 
 
 def _ticks(path: Path) -> list[bytes]:
-    """ticks.jsonl, byte for byte but for the planning times (wall clock)."""
-    lines = (path / "ticks.jsonl").read_bytes().splitlines()
-    assert not any(b"plan_overrun" in line for line in lines), "a wall-clock event to strip"
-    return [re.sub(rb',"plan_ms":[^,}]*', b"", line) for line in lines]
+    """ticks.jsonl, byte for byte but for the planning times and the `plan_overrun` events
+    they raise on a loaded machine (wall clock; a simulated trial only records them)."""
+    out = []
+    for line in (path / "ticks.jsonl").read_bytes().splitlines():
+        line = re.sub(rb',"plan_ms":[^,}]*', b"", line)
+        line = re.sub(rb'\[[^\[\]]*"plan_overrun"[^\[\]]*\],?', b"", line)
+        out.append(re.sub(rb',"ev":\[\]', b"", line.replace(b",]", b"]")))
+    return out
 
 
 def _same_recordings(a: Path, b: Path) -> None:
