@@ -177,7 +177,7 @@ def lab_trial(
 
     spec = TrialSpec(
         scene=scene,
-        robot="icmpc",
+        robot=robot,
         human=f"committed:{side}",
         start=start,
         out=None,

@@ -135,8 +135,14 @@ BAD = [
     (["rollout", "--robot", "stpo"], "unknown robot 'stpo' (did you mean 'stop'?); expected one"),
     (["rollout", "--robot", "icmcp"], "unknown robot 'icmcp' (did you mean 'icmpc'?); expected"),
     (["rollout", "--robot", "vanila:paper"], "(did you mean 'vanilla:paper'?); expected one of"),
-    (["rollout", "--robot", "x"], "expected one of: icmpc, icmpc:paper, icmpc:carry, stop, straight, teleop"),
-    (["rollout", "--robot", "icmpc:papr"], "icmpc:paper or icmpc:carry (did you mean 'icmpc:paper'?)"),
+    (
+        ["rollout", "--robot", "x"],
+        "expected one of: icmpc, icmpc:paper, icmpc:carry, stop, straight, teleop",
+    ),
+    (
+        ["rollout", "--robot", "icmpc:papr"],
+        "icmpc:paper or icmpc:carry (did you mean 'icmpc:paper'?)",
+    ),
     (["rollout", "--human", "nobody"], "unknown human 'nobody'; expected one of: "),
     (["rollout", "--human", "comitted:left"], "(did you mean 'committed:left'?)"),
     (["rollout", "--set", "icmpc.samples"], "--set 'icmpc.samples': expected SECTION.KEY=VALUE"),

@@ -184,7 +184,10 @@ def _point_to_box(p: ComplexArray, hx: float, hy: float) -> FloatArray:
     """Distance from points p (box frame) to the box [-hx, hx] x [-hy, hy]; 0 inside."""
     x = np.maximum(np.abs(p.real) - hx, 0.0)
     y = np.maximum(np.abs(p.imag) - hy, 0.0)
-    out: FloatArray = np.hypot(x, y)
+    x *= x
+    y *= y
+    x += y
+    out: FloatArray = np.sqrt(x, out=x)  # np.hypot is several times slower, for no gain here
     return out
 
 

@@ -54,6 +54,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from agents.diffdrive import MAX_WHEEL_SPEED, WHEEL_ACCEL, WHEEL_SEPARATION
+from agents.icmpc._common import IntArray
 from agents.icmpc.intent import Intent
 from agents.icmpc.mppi import FloatArray, Workspace
 
@@ -76,6 +77,42 @@ def _turn(a: FloatArray) -> tuple[np.ndarray, FloatArray]:
     rot.imag = a * sinc
     out: FloatArray = sinc
     return rot, out
+
+
+class _Turns:
+    """The turns of each sample's base path about the stops met so far, `(K,)` each: a point z
+    of the path as planned goes to P + (z - Q) A (complex), a heading e to e A, an angle by
+    `turn` rad. One turn about c by the unit complex s: P = Q = c, A = s."""
+
+    def __init__(self, K: int) -> None:
+        self.P = np.zeros(K, dtype=np.complex128)
+        self.Q = np.zeros(K, dtype=np.complex128)
+        self.A = np.ones(K, dtype=np.complex128)
+        self.turn = np.zeros(K)
+        self.first = np.ones(K, dtype=bool)  # no turn yet: P, Q free to be set
+
+    def add(self, at: IntArray, c: np.ndarray, spin: np.ndarray, turn: FloatArray) -> None:
+        """Turn samples `at` `(n,)` about their base centres c `(n,)` by spin `(n,)`."""
+        first = self.first[at]
+        P = self.P[at]
+        self.P[at] = np.where(first, c, c + (P - c) * spin)
+        self.Q[at] = np.where(first, c, self.Q[at])
+        self.A[at] *= spin
+        self.turn[at] += turn
+        self.first[at] = False
+
+    def shift(self, drag: np.ndarray) -> None:
+        """Move every sample's path by drag `(K,)` m (complex)."""
+        self.P += drag
+        self.first[:] = False
+
+    def apply(self, zb: np.ndarray, e: np.ndarray, th: FloatArray) -> None:
+        """Turn one step's base centres, headings and angles `(K,)` as planned, in place."""
+        zb -= self.Q
+        zb *= self.A
+        zb += self.P
+        e *= self.A
+        th += self.turn
 
 
 class TeamRollout:
@@ -157,54 +194,68 @@ class TeamRollout:
         """States after each step `(K, T, N_STATE)` from the state now `s0` `(N_STATE,)`.
 
         Planar points and unit vectors are complex numbers inside (one numpy call per
-        product). The base's path is computed for the whole horizon at once; a sample whose
-        stick meets a stop has the rest of its path turned about the base's centre then. The
-        result is a buffer reused by the next call with the same K and T.
+        product), held step-major `(T, K)` so that each step's samples are contiguous. The
+        base's path is computed for the whole horizon at once; a sample whose stick meets a
+        stop has the rest of its path turned about the base's centre then, which the loop
+        applies to each later step as it reaches it (`_Turns`). The result is a buffer reused
+        by the next call with the same K and T.
         """
         s = np.asarray(s0, dtype=np.float64)
         K, T, _ = V.shape
         ws, dt, L = self._ws, self.dt, self.length
         v, a = self._base_twist(s, V)
-        zb, e, th = self._base_path(s, v, a)  # (K, T) each: centre, heading, heading (rad)
+        zb, e, th = self._base_path(s, v, a)  # (T, K) each: centre, heading, heading (rad)
         rw = complex(self.wrist[0], self.wrist[1])
-        w_all = zb + e * rw  # the wrist after each step
         vh = np.broadcast_to(self.v_human, (T, 2)) if self.v_human.ndim == 1 else self.v_human
         dh = (vh[:, 0] + 1j * vh[:, 1]) * dt  # the person's proposed step, m
         yaw = np.full(K, s[YAW])
         q = np.full(K, complex(math.sin(s[YAW]), -math.cos(s[YAW])))  # stick, base frame
         zh = np.full(K, complex(s[HX], s[HY]))  # the person's end
-        du_all = ws.get("cdu", (K, T), np.complex128)
-        zh_all = ws.get("czh", (K, T), np.complex128)
-        real = {k: ws.get(f"r{k}", (K, T)) for k in ("yaw", "stop")}
+        du_all = ws.get("cdu", (T, K), np.complex128)
+        zh_all = ws.get("czh", (T, K), np.complex128)
+        real = {k: ws.get(f"r{k}", (T, K)) for k in ("yaw", "stop")}
         gap = self.hi - self.lo < 2.0 * math.pi  # a direction names one yaw: no tracking
         slip = self.slip * dt
+        turns: _Turns | None = None  # the turns about the stops so far, None: none yet
         for t in range(T):
-            w = w_all[:, t]
+            if turns is not None:
+                turns.apply(zb[t], e[t], th[t])
+            w = e[t] * rw
+            w += zb[t]  # the wrist after the step
             step = dh[t] if self.intent is None else self.intent.step(zh, dh[t], t, dt)
             zh_next = zh + step
             d = zh_next - w
-            du = d / np.maximum(np.abs(d), 1e-9)
-            qf = du * np.conj(e[:, t])  # the free stick in the base frame
+            du = d * (1.0 / np.maximum(np.abs(d), 1e-9))  # numpy's complex / real, exactly
+            qf = du * np.conj(e[t])  # the free stick in the base frame
             if gap:
                 stop = self._gap_stop(qf, q)
             else:
                 yaw = yaw + np.angle(qf * np.conj(q))
                 stop = (yaw > self.hi).astype(np.float64) - (yaw < self.lo)
-            if stop.any():
-                du, qf = self._at_stop(stop, t, zb, e, th, w_all, zh_next, du, qf)
-                yaw = np.where(stop > 0.0, self.hi, np.where(stop < 0.0, self.lo, yaw))
+            if stop is not None and stop.any():
+                turns = turns or _Turns(K)
+                self._at_stop(stop, zb[t], e[t], th[t], w, zh_next, du, qf, turns)
+                if not gap:
+                    yaw = np.where(stop > 0.0, self.hi, np.where(stop < 0.0, self.lo, yaw))
             q = qf
             # along the stick the base holds unless the person pulls or pushes more than its
             # grip (their pace past the wrist's by over `slip`): then it slides with them
             if slip < math.inf:
                 ahead = ((zh_next - w) * np.conj(du)).real - L  # their step past the length
                 drag = (ahead - np.minimum(np.maximum(ahead, -slip), slip)) * du
-                zb[:, t:] += drag[:, None]
-                w_all[:, t:] += drag[:, None]
-            zh = w_all[:, t] + L * du
-            du_all[:, t], zh_all[:, t], real["stop"][:, t] = du, zh, stop
+                zb[t] += drag
+                w += drag
+                turns = turns or _Turns(K)
+                turns.shift(drag)
+            zh = np.multiply(du, L, out=zh_all[t])
+            zh += w
+            du_all[t] = du
+            if stop is None:
+                real["stop"][t] = 0.0
+            else:
+                real["stop"][t] = stop
             if not gap:
-                real["yaw"][:, t] = yaw
+                real["yaw"][t] = yaw
         if gap:
             real["yaw"][:] = self.yaw_of(du_all * np.conj(e)) if self.with_yaw else np.nan
         return self._unpack(
@@ -214,57 +265,59 @@ class TeamRollout:
     def _base_path(
         self, s: FloatArray, v: FloatArray, a: FloatArray
     ) -> tuple[np.ndarray, np.ndarray, FloatArray]:
-        """The base after each step, `(K, T)` each: centre (complex, m), heading (unit
+        """The base after each step, `(T, K)` each: centre (complex, m), heading (unit
         complex) and heading (rad, unwrapped), along the exact arcs of the mean twists."""
         rot, sinc = _turn(a)  # half a step's turn as a unit complex, sin(a) / a
-        K, T = a.shape
+        T, K = a.shape
         ws = self._ws
-        e = ws.get("ce", (K, T), np.complex128)
+        e = ws.get("ce", (T, K), np.complex128)
         np.multiply(rot, rot, out=e)
-        np.cumprod(e, axis=1, out=e)
+        np.cumprod(e, axis=0, out=e)
         e *= complex(s[COS], s[SIN])
-        mid = ws.get("cmid", (K, T), np.complex128)  # the heading half way through each step
-        mid[:, 0] = complex(s[COS], s[SIN])
-        mid[:, 1:] = e[:, :-1]
+        mid = ws.get("cmid", (T, K), np.complex128)  # the heading half way through each step
+        mid[0] = complex(s[COS], s[SIN])
+        mid[1:] = e[:-1]
         mid *= rot
-        zb = ws.get("czb", (K, T), np.complex128)
+        zb = ws.get("czb", (T, K), np.complex128)
         np.multiply(mid, sinc * (v * self.dt), out=zb)  # the chord of each step's arc, m
-        np.cumsum(zb, axis=1, out=zb)
+        np.cumsum(zb, axis=0, out=zb)
         zb += complex(s[X], s[Y])
-        th = ws.get("rth", (K, T))
-        np.cumsum(a, axis=1, out=th)
+        th = ws.get("rth", (T, K))
+        np.cumsum(a, axis=0, out=th)
         th *= 2.0
         th += s[TH]
         return zb, e, th
 
     def _base_twist(self, s: FloatArray, V: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """The base's mean speed (m/s) and half-turn (rad) over each step, `(K, T)` each: the
+        """The base's mean speed (m/s) and half-turn (rad) over each step, `(T, K)` each: the
         wheels ramping from odometry's twist toward the bounded targets."""
         K, T, _ = V.shape
         tl, tr = self.wheel_targets(V)
+        target = self._ws.get("wheel_target", (T, 2, K))
+        target[:, 0], target[:, 1] = tl.T, tr.T
         wheels = np.empty((2, K))
         wheels[0], wheels[1] = s[VB] - 0.5 * self.sep * s[WB], s[VB] + 0.5 * self.sep * s[WB]
-        target, mean = np.empty((2, K)), np.empty((2, K, T))
+        mean = self._ws.get("wheel_mean", (T, 2, K))
         step = self.accel * self.dt
         for t in range(T):
-            target[0], target[1] = tl[:, t], tr[:, t]
-            d = target - wheels
+            d = target[t] - wheels
             end = wheels + np.minimum(np.maximum(d, -step), step)
             frac = np.minimum(np.abs(d) * (1.0 / step), 1.0)  # share of the step spent ramping
-            mean[:, :, t] = end - 0.5 * (end - wheels) * frac
+            mean[t] = end - 0.5 * (end - wheels) * frac
             wheels = end
-        v = 0.5 * (mean[0] + mean[1])
-        a = (mean[1] - mean[0]) * (0.5 * self.dt / self.sep)
+        v = 0.5 * (mean[:, 0] + mean[:, 1])
+        a = (mean[:, 1] - mean[:, 0]) * (0.5 * self.dt / self.sep)
         return v, a
 
-    def _gap_stop(self, qf: np.ndarray, q: np.ndarray) -> FloatArray:
+    def _gap_stop(self, qf: np.ndarray, q: np.ndarray) -> FloatArray | None:
         """+1 / -1 where the free stick `qf` (base frame) lies in the gap between the stops,
-        entered from the upper / lower stop's side (the side the stick `q` was on), else 0."""
+        entered from the upper / lower stop's side (the side the stick `q` was on), else 0;
+        None when it lies in the gap nowhere."""
         mid = 0.5 * (self.hi + self.lo) + math.pi  # the gap's centre, rad
         centre = complex(math.sin(mid), -math.cos(mid))
         inside = (qf * np.conj(centre)).real > math.cos(0.5 * (2.0 * math.pi - self.hi + self.lo))
         if not inside.any():
-            return np.zeros(qf.shape)
+            return None
         # CCW from the gap's centre lies the lower stop (lo + 2 pi), clockwise the upper
         side = np.where((q * np.conj(centre)).imag > 0.0, -1.0, 1.0)
         out: FloatArray = np.where(inside, side, 0.0)
@@ -282,34 +335,35 @@ class TeamRollout:
     def _at_stop(
         self,
         stop: FloatArray,
-        t: int,
         zb: np.ndarray,
         e: np.ndarray,
         th: FloatArray,
-        w_all: np.ndarray,
+        w: np.ndarray,
         zh: np.ndarray,
         du: np.ndarray,
         qf: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Samples whose free stick passes a stop at step t: the stick held at it, the base
-        turned about its centre until the rigid stick points at the person's end `zh` again,
-        and with it the rest of the base's path (zb, e, th, w_all from step t on, in place).
-        Returns the stick's unit vector in the map and in the base frame."""
+        turns: _Turns,
+    ) -> None:
+        """Samples whose free stick passes a stop this step: the stick held at it, the base
+        turned about its centre until the rigid stick points at the person's end `zh` `(K,)`
+        again. In place: the step's base centre `zb`, heading `e` and `th`, wrist `w`, the
+        stick's unit vector in the map `du` and in the base frame `qf` `(K,)` each, and the
+        turn added to `turns`, which turns the rest of the base's path with it."""
         at = np.flatnonzero(stop)
         lim = np.where(stop[at] > 0.0, self.hi, self.lo)
         rw = complex(self.wrist[0], self.wrist[1])
         q = np.sin(lim) - 1j * np.cos(lim)  # the stick at the stop, base frame
-        c = zb[at, t]
-        turn = np.angle((zh[at] - c) * np.conj(e[at, t] * (rw + self.length * q)))
-        spin = np.exp(1j * turn)[:, None]
-        zb[at, t:] = c[:, None] + (zb[at, t:] - c[:, None]) * spin
-        e[at, t:] *= spin
-        th[at, t:] += turn[:, None]
-        w_all[at, t:] = zb[at, t:] + e[at, t:] * rw
-        du, qf = du.copy(), qf.copy()
-        du[at] = e[at, t] * q
+        c = zb[at]
+        e_at = e[at]
+        turn = np.angle((zh[at] - c) * np.conj(e_at * (rw + self.length * q)))
+        spin = np.exp(1j * turn)
+        e_at *= spin
+        e[at] = e_at
+        th[at] += turn
+        w[at] = c + e_at * rw
+        du[at] = e_at * q
         qf[at] = q
-        return du, qf
+        turns.add(at, c, spin, turn)
 
     def _unpack(
         self,
@@ -319,22 +373,22 @@ class TeamRollout:
         v: FloatArray,
         a: FloatArray,
     ) -> FloatArray:
-        """The states `(K, T, N_STATE)` from the loop's complex and real `(K, T)` records."""
-        K, T = real["th"].shape
+        """The states `(K, T, N_STATE)` from the loop's complex and real `(T, K)` records."""
+        T, K = real["th"].shape
         buf = self._ws.get("states", (N_STATE, K, T))
         half = 0.5 * self.length
         zb, e, du, zh = out["zb"], out["e"], out["du"], out["zh"]
-        buf[X], buf[Y], buf[COS], buf[SIN] = zb.real, zb.imag, e.real, e.imag
-        buf[UX], buf[UY], buf[HX], buf[HY] = du.real, du.imag, zh.real, zh.imag
-        buf[PX] = zh.real - half * du.real
-        buf[PY] = zh.imag - half * du.imag
-        buf[TH], buf[YAW], buf[STOP] = real["th"], real["yaw"], real["stop"]
-        buf[VB] = v
-        buf[WB] = a * (2.0 / self.dt)
-        buf[HVX, :, 0] = zh[:, 0].real - s[HX]
-        buf[HVY, :, 0] = zh[:, 0].imag - s[HY]
-        np.subtract(zh[:, 1:].real, zh[:, :-1].real, out=buf[HVX, :, 1:])
-        np.subtract(zh[:, 1:].imag, zh[:, :-1].imag, out=buf[HVY, :, 1:])
+        buf[X], buf[Y], buf[COS], buf[SIN] = zb.real.T, zb.imag.T, e.real.T, e.imag.T
+        buf[UX], buf[UY], buf[HX], buf[HY] = du.real.T, du.imag.T, zh.real.T, zh.imag.T
+        buf[PX] = zh.real.T - half * du.real.T
+        buf[PY] = zh.imag.T - half * du.imag.T
+        buf[TH], buf[YAW], buf[STOP] = real["th"].T, real["yaw"].T, real["stop"].T
+        buf[VB] = v.T
+        buf[WB] = a.T * (2.0 / self.dt)
+        buf[HVX, :, 0] = zh[0].real - s[HX]
+        buf[HVY, :, 0] = zh[0].imag - s[HY]
+        np.subtract(zh[1:].real.T, zh[:-1].real.T, out=buf[HVX, :, 1:])
+        np.subtract(zh[1:].imag.T, zh[:-1].imag.T, out=buf[HVY, :, 1:])
         buf[HVX] *= 1.0 / self.dt
         buf[HVY] *= 1.0 / self.dt
         res: FloatArray = buf.transpose(1, 2, 0)

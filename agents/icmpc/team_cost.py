@@ -76,6 +76,20 @@ class TeamWeights:
     stick_radius: float  # m
 
 
+def _turn_angle(z: ComplexArray) -> FloatArray:
+    """The angle (rad) of each z, as np.angle: arctan(imag / real) where real > 0 (a step of
+    the stick centre turns it by less than a quarter turn about an obstacle, nearly always),
+    arctan2 elsewhere; the one-argument arctangent costs a fraction of the two-argument one."""
+    re, im = z.real, z.imag
+    ahead = re > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out: FloatArray = np.arctan(im / re)
+    if not ahead.all():
+        back = ~ahead
+        out[back] = np.arctan2(im[back], re[back])
+    return out
+
+
 class TeamCost:
     """See the module docstring. Set `context(...)` before each plan."""
 
@@ -90,6 +104,7 @@ class TeamCost:
         self.length = 1.0
         self.wrist_offset = 0.0
         self.w_now = np.zeros(0)
+        self._path: tuple[ComplexArray, FloatArray] = (np.zeros(0, complex), np.zeros(0))
         self._ws = Workspace()
 
     def context(
@@ -134,6 +149,17 @@ class TeamCost:
         for k in ("0", "1"):
             w = np.multiply(out["u" + k], -L, out=self._ws.get("w" + k, (K, T), np.complex128))
             out["w" + k] = np.add(w, out["h" + k], out=w)
+        # the stick centre's path over each step, flat: its midpoint and half its length (m),
+        # shared by the lower bounds of `_near_path`
+        p0, p1 = out["p0"].reshape(-1), out["p1"].reshape(-1)
+        self._path = (0.5 * (p0 + p1), 0.5 * np.abs(p1 - p0))
+        return out
+
+    def _near_path(self, c: complex, reach: float) -> IntArray:
+        """`_near` for the stick centre's path over each step of the last `_points`: flat
+        indices of the steps that may come within `reach` m of the point c."""
+        mid, half = self._path
+        out: IntArray = np.flatnonzero(np.abs(mid - c) - half < reach)
         return out
 
     def _near(self, a: ComplexArray, b: ComplexArray, c: complex, reach: float) -> IntArray:
@@ -172,9 +198,7 @@ class TeamCost:
         reach_b = k.clearance + k.base_radius
         team = half + max(reach_s, reach_p, self.wrist_offset + reach_b)
         for shape in self.shapes:
-            steps = self._near(
-                pts["p0"].reshape(-1), pts["p1"].reshape(-1), shape.centre, team + shape.extent
-            )
+            steps = self._near_path(shape.centre, team + shape.extent)
             if steps.size == 0:
                 continue
             at = np.zeros((K, T + 1), dtype=bool)  # the stick before and after those steps
@@ -244,7 +268,7 @@ class TeamCost:
         reach = self.goal_radius - self.k.goal_margin
         at = np.zeros(pts["p1"].shape, dtype=bool)
         flat = {name: pts[name].reshape(-1) for name in ("w0", "h0", "h1", "w1", "p0", "p1")}
-        near = self._near(flat["p0"], flat["p1"], self.goal, reach + 0.5 * self.length)
+        near = self._near_path(self.goal, reach + 0.5 * self.length)
         if near.size:
             quad = (flat[name][near] for name in ("w0", "h0", "h1", "w1"))
             at.reshape(-1)[near] = point_quad_distance(self.goal, *quad) <= reach
@@ -267,7 +291,7 @@ class TeamCost:
             return self._entropy_general(states, s)
         o = complex(self.obstacles[0, 0], self.obstacles[0, 1])
         r0 = pts["p0"] - o
-        inc = np.angle((pts["p1"] - o) * np.conj(r0)) * (1.0 / (2.0 * math.pi))
+        inc = _turn_angle((pts["p1"] - o) * np.conj(r0)) * (1.0 / (2.0 * math.pi))
         w0 = np.cumsum(inc, axis=1)
         w0 -= inc
         w0 += self.w_now[0]  # the winding number before each step
