@@ -132,6 +132,9 @@ def trial_meta(
     )
     if human is not None:
         meta["human"] = {"spec": spec.human, **describe(human)}
+        head = getattr(human, "head", None)  # the helmet motion capture tracks
+        if head is not None:
+            meta["human"]["head"] = to_dict(head.config)
     if spec.driver != "sim":
         meta["driver"] = {
             "kind": spec.driver,

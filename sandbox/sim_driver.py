@@ -7,6 +7,14 @@ velocity from motion capture (every tick, optional Gaussian noise), the base odo
 `odom_hz` and held between samples (with its age), and the wrist yaw from its encoder. The
 odometry is the base's true forward speed and yaw rate, which is what the wheel encoders read
 while the wheels roll without slip. Times come from the tick counter only.
+
+The person's tracked pose is their helmet, as in the study: a simulated person with a `head`
+(`agents.humans.gait.HeadMotion`) has the helmet placed over their body each tick from the
+body's true position and velocity, and the observation's `tf_map_human` and `v_map_human` are
+the helmet's (what the robot and the recording see); without a head they are the body's. The
+person themself reads the same observation with their own body's true pose and velocity in
+those fields (one knows where one's hands are), so the head's steps and sway never steer them.
+The body the stick pulls on is the world's person disc either way.
 """
 
 from __future__ import annotations
@@ -35,7 +43,9 @@ class SimDriver:
         self.config = config or WorldConfig()
         self.tick_hz = self.config.tick_hz
         self.world: World | None = None
+        self.head = getattr(human, "head", None)  # HeadMotion or None: the helmet marker
         self._obs: Observation | None = None
+        self._own: Observation | None = None  # what the person reads (their body's pose)
         self._noise_rng: np.random.Generator | None = None
         self._noisy = False
         self._odom = (0.0, 0.0)
@@ -54,6 +64,9 @@ class SimDriver:
         cfg = self.config
         self.world = World(scene, start, cfg, world_rng)
         self.human.reset(scene, start, human_rng)
+        self.head = getattr(self.human, "head", None)
+        if self.head is not None:
+            self.head.reset()
         self._noise_rng = noise_rng
         self._noisy = any(
             s > 0.0
@@ -66,7 +79,7 @@ class SimDriver:
             )
         )
         self._odom_k = 0
-        self._obs = self._observe()
+        self._obs, self._own = self._observe()
         info: dict[str, Any] = {
             "truth": self.world.truth(),
             "events": [],
@@ -77,22 +90,22 @@ class SimDriver:
 
     def step(self, cmd: RobotCommand) -> tuple[Observation, dict[str, Any]]:
         """One tick with robot command `cmd`; returns the next observation and the info dict."""
-        world, obs = self.world, self._obs
-        if world is None or obs is None:
+        world, obs, own = self.world, self._obs, self._own
+        if world is None or obs is None or own is None:
             raise RuntimeError("SimDriver.step() before reset()")
         events: list[Event] = []
         v, omega = cmd.v, cmd.omega
         if not (math.isfinite(v) and math.isfinite(omega)):
             events.append(Event(obs.t, "robot_cmd_nan", f"non-finite robot command {cmd}"))
             v = omega = 0.0
-        human_cmd = self.human.read(obs)
+        human_cmd = self.human.read(own)
         hx, hy = human_cmd.vx, human_cmd.vy
         if not (math.isfinite(hx) and math.isfinite(hy)):
             events.append(Event(obs.t, "human_cmd_nan", f"non-finite person command {human_cmd}"))
             hx = hy = 0.0
         world.step(v, omega, hx, hy)
         events.extend(world.drain_events())
-        self._obs = self._observe()
+        self._obs, self._own = self._observe()
         info: dict[str, Any] = {
             "truth": world.truth(),
             "events": events,
@@ -105,7 +118,8 @@ class SimDriver:
         """Free the world."""
         self.world = None
 
-    def _observe(self) -> Observation:
+    def _observe(self) -> tuple[Observation, Observation]:
+        """(what motion capture and the robot's sensors report, what the person reads)."""
         w = self.world
         assert w is not None
         cfg, n, t = self.config, w.ticks, w.t
@@ -122,8 +136,12 @@ class SimDriver:
                     self._odom[0] + cfg.odom_noise_v * float(e[0]),
                     self._odom[1] + cfg.odom_noise_omega * float(e[1]),
                 )
-        (rx, ry), (px, py), hv = w.robot_xy, w.person_xy, w.person_v
+        (rx, ry), (bx, by), bv = w.robot_xy, w.person_xy, w.person_v
         rth, pth = (th + math.pi) % (2.0 * math.pi) - math.pi, w.heading
+        px, py, hv = bx, by, bv
+        if self.head is not None:
+            px, py, hvx, hvy = self.head.update(t, bx, by, bv[0], bv[1])
+            hv = (hvx, hvy)
         if self._noisy:
             assert self._noise_rng is not None
             e = self._noise_rng.standard_normal(8).tolist()
@@ -131,16 +149,10 @@ class SimDriver:
             rx, ry, rth = rx + sxy * e[0], ry + sxy * e[1], _wrap(rth + sth * e[2])
             px, py, pth = px + sxy * e[3], py + sxy * e[4], _wrap(pth + sth * e[5])
             hv = (hv[0] + sv * e[6], hv[1] + sv * e[7])
-        return Observation(
-            t,
-            (rx, ry, rth),
-            self._odom,
-            w.wrist_yaw,
-            (px, py, pth),
-            hv,
-            t - self._odom_t,
-            0.0,
-        )
+        robot, age = (rx, ry, rth), t - self._odom_t
+        obs = Observation(t, robot, self._odom, w.wrist_yaw, (px, py, pth), hv, age, 0.0)
+        own = Observation(t, robot, self._odom, w.wrist_yaw, (bx, by, w.heading), bv, age, 0.0)
+        return obs, own
 
 
 def _wrap(a: float) -> float:

@@ -116,6 +116,7 @@ class World(WorldOutcomes):
         self.outcome: Outcome | None = None
         self._events: list[Event] = []
         self._contacts: list[tuple[float, str, str]] = []
+        self._reached: tuple[float, float] | None = None
         self._static_names: dict[pymunk.Shape, str] = {}
         self.wheels = (0.0, 0.0)  # m/s, left and right wheel speeds after the ramp
         x, y, th = st.tf_map_robot

@@ -44,7 +44,10 @@ class WorldConfig:
     person_mass: float = 70.0  # kg
     person_max_speed: float = 1.2  # m/s, commands are clipped to this walking speed
     person_max_force: float = 120.0  # N, a firm pull on a carried object (> the robot's grip)
-    person_response_time: float = 0.12  # s, time constant of the person's velocity tracking
+    # s, time constant of the person's velocity tracking: a damper of person_mass / this, so
+    # 0.3 s yields to a 30 N push at about 0.13 m/s (a person carrying gives way to a partner's
+    # push; 0.12 s made them a post the robot could not turn a stick at its wrist stop against)
+    person_response_time: float = 0.3
     person_turn_rate: float = 4.0  # rad/s, how fast the heading turns to the walking direction
     grasp_max_force: float = 200.0  # N, most a grasp (wrist or hand) holds before it slips
     drop_stretch: float = 0.05  # m, a grasp stretched further has dropped the stick
@@ -60,6 +63,9 @@ class WorldConfig:
     odom_noise_omega: float = 0.0  # rad/s, std of the noise on the odometry's yaw rate
     start_jitter_xy: float = 0.0  # m, std of a random shift of the start (world generator)
     start_jitter_theta: float = 0.0  # rad, std of a random turn of the robot at the start
+    rest_speed: float = 0.01  # m/s, base speed below which the robot counts as stopped
+    rest_omega: float = 0.02  # rad/s, base yaw rate below which the robot counts as stopped
+    goal_wait: float = 10.0  # s, most a trial waits for the robot's stop after the goal region
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -9,14 +9,30 @@ RotaryLimitJoint reads it so); `truth()` wraps it to [-pi, pi).
 Outcomes (see `World.outcome`): `collision` (the stick, the robot or the person touches an
 obstacle or a wall; the cause names which), `dropped` (a grasp stretched past `drop_stretch`),
 `out_of_bounds` (an end of the stick's centre line outside the workspace; the stick is a segment,
-so its ends are its extreme points), `goal` (the stick's centre line within `goal_radius` of the
-goal). Contacts are caught in every physics step and stamped with that step's time; the other
-three are checked at the end of each tick and stamped with the tick's time. When several happen
-in one tick the precedence is collision > dropped > out_of_bounds > goal: a failure in the same
-tick as the goal is a failure (method.md §6), and a contact is usually why a grasp gives way.
+so its ends are its extreme points), `goal` (see below). Contacts are caught in every physics
+step and stamped with that step's time; the other three are checked at the end of each tick and
+stamped with the tick's time. When several happen in one tick the precedence is collision >
+dropped > out_of_bounds > goal: a failure in the same tick as the stick first reaches the goal
+is a failure (method.md §6), and a contact is usually why a grasp gives way.
+
+The goal, as the study judged it. A trial succeeds when any part of the stick reaches the goal
+region (its centre line within the scene's `goal_radius` of the goal point; the lab's 0.40 m
+holds every stick pose of a Stretch stopped by the release's own rule, base within 0.1 m of the
+goal, since the wrist is 0.30 m from the base), and, as in the study, where the robot's stop at
+the goal ended the trial and the released analysis timed the trial to that end, the trial ends
+when the robot has come to rest after the stick reached the region (base speed below
+`WorldConfig.rest_speed` and yaw rate below `rest_omega`): the completion time is that stop.
+The stop is judged from the base's motion, not from a controller's own declaration, so a robot
+without a stop rule (teleoperation, a baseline) is judged alike. A team that carries the stick
+on out of the region before the robot stops, or a robot that has not stopped `goal_wait` s
+after the stick reached the region, ends the trial then (as an experimenter would); so does a
+contact or the stick leaving the workspace after the stick reached the region, which no longer
+makes the trial a failure (the object had reached the goal; in the study the experimenter ended
+the trial there). The outcome's cause names the rule that ended the trial.
 
 Events (see `World.drain_events`): `contact` when the robot touches the person (stamped with the
-physics step), `wrist_limit` when the wrist yaw reaches a stop (stamped with the tick).
+physics step), `wrist_limit` when the wrist yaw reaches a stop (stamped with the tick),
+`goal_region` when the stick first reaches the goal region (stamped with the tick).
 """
 
 from __future__ import annotations
@@ -42,6 +58,7 @@ class WorldOutcomes:
     _at_limit: str  # the stop the wrist was at after the last tick, "" for none
     _events: list[Event]
     _contacts: list[tuple[float, str, str]]  # (physics-step time s, who, what was touched)
+    _reached: tuple[float, float] | None  # (time s, distance m) the stick reached the goal region
     # set by World._read at the end of every tick (see the module docstring for units)
     robot_xy: tuple[float, float]
     robot_th: float
@@ -84,6 +101,16 @@ class WorldOutcomes:
             self.outcome = self._decide()
 
     def _decide(self) -> Outcome | None:
+        failure = self._failure()
+        if self._reached is None:
+            if failure is not None:
+                return failure
+            if not self._reach_goal():
+                return None
+        return self._judge_goal(failure)
+
+    def _failure(self) -> Outcome | None:
+        """A collision, a dropped stick or the stick out of the workspace this tick, or None."""
         if self._contacts:
             t, who, name = self._contacts[0]
             return Outcome("collision", f"{who} touched {name}", t)
@@ -104,11 +131,46 @@ class WorldOutcomes:
                     f"the stick's {label} end left the workspace at ({x:.2f}, {y:.2f})",
                     self.t,
                 )
-        (ax, ay), (bx, by), (gx, gy) = self.wrist_end, self.hand_end, sc.goal
-        d = segment_distance(ax, ay, bx, by, gx, gy)
-        if d <= sc.goal_radius:
-            return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
         return None
+
+    def _goal_distance(self) -> float:
+        (ax, ay), (bx, by), (gx, gy) = self.wrist_end, self.hand_end, self.scene.goal
+        return segment_distance(ax, ay, bx, by, gx, gy)
+
+    def _reach_goal(self) -> bool:
+        """Whether the stick is in the goal region now; records the `goal_region` event."""
+        d, r = self._goal_distance(), self.scene.goal_radius
+        if d > r:
+            return False
+        self._reached = (self.t, d)
+        cause = f"the stick came within {d:.3f} m of the goal (goal region: within {r:g} m)"
+        self._events.append(Event(self.t, "goal_region", cause))
+        return True
+
+    def _judge_goal(self, failure: Outcome | None) -> Outcome | None:
+        """The `goal` outcome, the stick having reached the goal region: at the robot's stop,
+        the stick carried out of the region, `goal_wait` later, or at what would have ended
+        the trial as a failure (see the module docstring)."""
+        assert self._reached is not None
+        cfg, sc = self.config, self.scene
+        t0, d0 = self._reached
+        region = (
+            f"the stick within {sc.goal_radius:.2f} m of the goal (goal region; {d0:.3f} m "
+            f"at {t0:.2f} s)"
+        )
+        end = ""
+        vx, vy = self.robot_v
+        if failure is not None:
+            end = f"; then {failure.cause} ({failure.kind} after the goal: the trial was over)"
+        elif math.hypot(vx, vy) < cfg.rest_speed and abs(self.robot_omega) < cfg.rest_omega:
+            end = ", then the robot stopped (robot at rest)"
+        elif self._goal_distance() > sc.goal_radius:
+            end = "; the team carried it on out of the region"
+        elif self.t - t0 >= cfg.goal_wait - 1e-9:
+            end = f"; the robot had not stopped {cfg.goal_wait:g} s later (goal_wait)"
+        if not end:
+            return None
+        return Outcome("goal", region + end, failure.t if failure is not None else self.t)
 
     def drain_events(self) -> list[Event]:
         """Events since the last call (contacts between robot and person, wrist limits)."""

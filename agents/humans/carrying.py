@@ -26,6 +26,7 @@ __all__ = [
     "keep_clear",
     "limit_accel",
     "pace",
+    "robot_base",
     "robot_end",
     "wrong_way",
 ]
@@ -45,6 +46,13 @@ def robot_end(obs: Observation, wrist_xy: tuple[float, float]) -> Wrist:
     return x + rx, y + ry, v * c - w * ry, v * s + w * rx
 
 
+def robot_base(obs: Observation) -> Wrist:
+    """The robot's base: position (m) and velocity (m/s, along its heading) in the map frame."""
+    x, y, th = obs.tf_map_robot
+    v = obs.v_robot[0]
+    return x, y, v * math.cos(th), v * math.sin(th)
+
+
 def wrong_way(p: Pass, wvx: float, wvy: float) -> bool:
     """True while the robot's end, at velocity (wvx, wvy) m/s, moves sideways toward the
     other side of `p` than the person's."""
@@ -59,18 +67,19 @@ def pace(
     vx: float,
     vy: float,
     pull: float,
+    lead: float | None = None,
 ) -> tuple[float, float]:
     """What the stick lets a person walk of `(vx, vy)` m/s.
 
-    Along the stick they stay within `cfg.lead_speed` of the robot's end's speed toward it and
-    within `pull` (m/s) of it away from it. At a wrist yaw stop the stick is rigid with the
-    base, and a step across it would shove the robot round, so there they keep the robot's
-    pace across the stick too (up to `cfg.lead_speed`), as one feels the stick go stiff.
+    Along the stick they stay within `lead` (default `cfg.lead_speed`) of the robot's end's
+    speed toward it and within `pull` (m/s) of it away from it. At a wrist yaw stop the stick is
+    rigid with the base, and a step across it would shove the robot round, so there they keep
+    the robot's pace across the stick too (up to `lead`), as one feels the stick go stiff.
     """
     wx, wy, wvx, wvy = wrist
     hx, hy, _ = obs.tf_map_human
     ax, ay = unit(hx - wx, hy - wy)  # along the stick, away from the wrist
-    lead = cfg.lead_speed
+    lead = cfg.lead_speed if lead is None else lead
     along = (vx - wvx) * ax + (vy - wvy) * ay
     excess = along - pull if along > pull else along + lead if along < -lead else 0.0
     vx, vy = vx - excess * ax, vy - excess * ay

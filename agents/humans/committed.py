@@ -33,12 +33,13 @@ reads; it does not drag the robot.
 Who leads the stick over. While the robot's end is behind an obstacle not yet passed and not yet
 clear of it on their side, and the stick runs across the obstacle-goal axis (more across than
 along it: the two abreast), the person does not walk on toward the goal, which would carry the
-stick into the obstacle: they step across toward their side and pull the robot's end over,
-firmly (`insist_speed`, the whole of `person_max_force`, which beats the grip of the robot's
-wheels), so the robot is dragged their way and their velocity shows where they are going. Side
-by side with the robot on the other side, this is how a person who has made up their mind
-takes the team their way. In single file (the stick along the axis) the end behind follows the
-one ahead round the obstacle, so they walk on. At a wrist yaw stop the stick is rigid with
+stick into the obstacle: they step across toward their side and tug the robot's end over
+(`insist_speed`: a pull the robot feels, short of overpowering its wheels' grip), and their
+velocity shows where they are going. Side by side with the robot on the other side, this is
+how a person who has made up their mind asks the team their way; a robot that keeps on past
+the obstacle on the other side is followed after `give_way` s (`agents.humans.foresight`).
+In single file (the stick along the axis) the end behind follows the one ahead round the
+obstacle, so they walk on. At a wrist yaw stop the stick is rigid with
 the base and a step across it would shove the robot round: there they keep the robot's pace
 across the stick too (up to `lead_speed`), as a person feels the stick go stiff. While the stick
 or their body comes within `stick_clearance` of an obstacle they bend their path toward their
@@ -46,6 +47,14 @@ side; within `personal_space` of its outline they take no step toward it, even i
 pushing back on the stick, and within `margin` of the workspace edge no step further out. The
 walking velocity changes by at most `max_accel`. They see only the Observation (the stick comes
 from the wrist through `agents.geometry`) and the Scene.
+
+What they see coming (`agents.humans.foresight`). Whatever their plan, they keep the stick and
+their body `stick_margin` off every obstacle over the next `look_ahead` s (slowing, stopping,
+going with the robot's end or swinging theirs round the wrist); a person of `random` side
+leans to the side their end starts on (`side_lean`); and a robot that keeps on past the
+obstacle on the other side for `give_way` s is followed: they take its side. Their helmet,
+which motion capture tracks, moves over their body as a walking head does (`head`,
+`agents.humans.gait`).
 """
 
 from __future__ import annotations
@@ -58,7 +67,17 @@ import numpy as np
 
 from agents.config import apply_overrides
 from agents.geometry import stick_pose_scalar
-from agents.humans.carrying import Wrist, keep_clear, limit_accel, pace, robot_end, wrong_way
+from agents.humans.carrying import (
+    Wrist,
+    keep_clear,
+    limit_accel,
+    pace,
+    robot_base,
+    robot_end,
+    wrong_way,
+)
+from agents.humans.foresight import GiveWay, guard_stick, p_left, side_lean
+from agents.humans.gait import HeadMotion, head_from
 from agents.humans.passing import Pass, obstacle_extent, round_point, segment_distance, unit
 from agents.humans.walking import CommittedConfig
 from agents.registry import UnknownNameError
@@ -76,6 +95,8 @@ ARC_SAMPLES = 12  # points checked along a swing ahead
 ARC_ROOM = 0.05  # m, room beyond personal_space a swing ahead must leave
 ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
 TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
+STALL_TIME = 2.0  # s the robot's base stands still before a person takes the lead (see read)
+STILL_MOVE = 0.05  # m (or rad of heading): the base has moved once it is this far from where it was
 
 
 class CommittedHuman:
@@ -86,10 +107,19 @@ class CommittedHuman:
         config: walking parameters.
         lead_over: whether they drag the robot's end over to their side (see "Who leads the
             stick over" in the module docstring); False walks on regardless.
+        head: where motion capture sees their helmet (default: `HeadMotion()`).
+        yielding: whether they give their side up for a robot that will not give way
+            (`agents.humans.foresight.GiveWay`, after `config.give_way` s); a person who
+            walks this one's way on a side chosen elsewhere (`SideWalker`) passes False.
     """
 
     def __init__(
-        self, side: str = "left", config: CommittedConfig | None = None, lead_over: bool = True
+        self,
+        side: str = "left",
+        config: CommittedConfig | None = None,
+        lead_over: bool = True,
+        head: HeadMotion | None = None,
+        yielding: bool = True,
     ) -> None:
         if side not in SIDES:
             raise UnknownNameError(
@@ -99,6 +129,8 @@ class CommittedHuman:
         self.name = f"committed:{side}"
         self.config = config or CommittedConfig()
         self.lead_over = lead_over
+        self.head = head if head is not None else HeadMotion()
+        self.yielding = GiveWay(self.config.give_way) if yielding else None
         self.chosen = side if side != "random" else "left"
         self.waypoints: list[tuple[float, float, float, float]] = []  # x, y, dir x, dir y
         self._passes: list[Pass] = []  # furthest from the goal first
@@ -107,14 +139,33 @@ class CommittedHuman:
         self._body_radius = 0.0  # m, the scene's person_radius (set at reset)
         self._cmd = (0.0, 0.0)
         self._t = 0.0
+        self._moved_at = 0.0  # s, when the robot's base last moved
+        self._anchor = (0.0, 0.0, 0.0)  # the base's pose then
 
     def reset(self, scene: Scene, start: str, rng: np.random.Generator) -> None:
         """Choose the side (`random`: from `rng`) and plan the route from the start."""
         self._scene, self._body_radius = scene, scene.person_radius
         if self.side == "random":
-            self.chosen = "left" if rng.random() < 0.5 else "right"
-        self._cmd, self._t, self._trail = (0.0, 0.0), 0.0, set()
-        s = 1.0 if self.chosen == "left" else -1.0
+            left = p_left(side_lean(scene, start, self.config.side_lean))
+            self.chosen = "left" if rng.random() < left else "right"
+        self._cmd, self._t, self._moved_at = (0.0, 0.0), 0.0, 0.0
+        self._anchor = scene.start(start).tf_map_robot
+        if self.yielding is not None:
+            self.yielding.reset()
+        self._take(self.chosen)
+        st = scene.start(start)
+        x, y, phi = stick_pose_scalar(
+            st.tf_map_robot, scene.wrist_xy, st.wrist_yaw, scene.stick_length
+        )
+        half = 0.5 * scene.stick_length
+        self.waypoints = self._plan(x + half * math.sin(phi), y - half * math.cos(phi))
+
+    def _take(self, side: str) -> None:
+        """Pass every obstacle on `side` from now on (the obstacles as seen from it)."""
+        scene = self._scene
+        assert scene is not None
+        self.chosen, self._trail = side, set()
+        s = 1.0 if side == "left" else -1.0
         (gx, gy), passes = scene.goal, []
         for ob in scene.obstacles:
             ox, oy = ob.centre
@@ -134,12 +185,11 @@ class CommittedHuman:
             )
             passes.append((math.hypot(gx - ox, gy - oy), p))
         self._passes = [p for _, p in sorted(passes, key=lambda a: -a[0])]
-        st = scene.start(start)
-        x, y, phi = stick_pose_scalar(
-            st.tf_map_robot, scene.wrist_xy, st.wrist_yaw, scene.stick_length
-        )
-        half = 0.5 * scene.stick_length
-        self.waypoints = self._plan(x + half * math.sin(phi), y - half * math.cos(phi))
+
+    @property
+    def passes(self) -> list[Pass]:
+        """The obstacles as this person passes them, furthest from the goal first."""
+        return self._passes
 
     def _plan(self, hx: float, hy: float) -> list[tuple[float, float, float, float]]:
         """The route from (hx, hy) as waypoints (x, y, unit direction of travel), m."""
@@ -187,22 +237,42 @@ class CommittedHuman:
                 break
             self.waypoints.pop(0)
         wrist = robot_end(obs, sc.wrist_xy)  # this tick's robot end, for every step below
+        if self.yielding is not None:
+            side = self.yielding.side(obs.t, self.chosen, self._passes, robot_base(obs))
+            if side != self.chosen:
+                self._take(side)
+                self.waypoints = self._plan(hx, hy)
+        stalled = self._stalled(obs)
         p = self._active(hx, hy)
         ux, uy = self._direction(obs, p, wrist, hx, hy)
+        if stalled and not (ux or uy):
+            tx, ty = self._route(p, hx, hy)
+            ux, uy = unit(tx - hx, ty - hy)
         if ux or uy:
             ux, uy = self._steer(obs, wrist, ux, uy)
             ux, uy, leading = self._lead_across(p, wrist, hx, hy, ux, uy)
             pull = self._pull(p, wrist, leading)
+            lead = max(cfg.lead_speed, cfg.pull_speed) if stalled else None
             vx, vy = pace(
-                cfg, obs, sc, wrist, cfg.preferred_speed * ux, cfg.preferred_speed * uy, pull
+                cfg, obs, sc, wrist, cfg.preferred_speed * ux, cfg.preferred_speed * uy, pull, lead
             )
         else:  # following: the robot's end's pace, the stick trailing straight
             _, _, vx, vy = wrist
+        vx, vy, _ = guard_stick(cfg, self._passes, wrist, hx, hy, vx, vy, self._body_radius)
         dt = max(0.0, obs.t - self._t)
         self._t = obs.t
         cmd = limit_accel(self._cmd, (vx, vy), cfg.max_accel, dt)
         self._cmd = keep_clear(cfg, self._passes, self._scene, hx, hy, *cmd)
         return HumanCommand(*self._cmd)
+
+    def _stalled(self, obs: Observation) -> bool:
+        """Whether the robot's base has stood still (within `STILL_MOVE`) for `STALL_TIME`."""
+        x, y, th = obs.tf_map_robot
+        ax, ay, ath = self._anchor
+        turned = abs((th - ath + math.pi) % (2.0 * math.pi) - math.pi)
+        if math.hypot(x - ax, y - ay) > STILL_MOVE or turned > STILL_MOVE:
+            self._anchor, self._moved_at = (x, y, th), obs.t
+        return obs.t - self._moved_at >= STALL_TIME
 
     def _direction(
         self, obs: Observation, p: Pass | None, wrist: Wrist, hx: float, hy: float
@@ -318,4 +388,4 @@ def make_committed(
             + ", ".join(f"committed:{s}" for s in SIDES)
         )
     cfg = apply_overrides(CommittedConfig(), overrides.get("committed"), "committed")
-    return CommittedHuman(variant, cfg)
+    return CommittedHuman(variant, cfg, head=head_from(overrides))

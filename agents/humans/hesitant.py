@@ -72,6 +72,7 @@ class HesitantPerson:
 
     def __init__(self, inner: HumanInput, config: HesitantConfig | None = None) -> None:
         self.inner = inner
+        self.head = getattr(inner, "head", None)  # the inner person's helmet
         self.config = config or HesitantConfig()
         self.name = f"hesitant:{getattr(inner, 'name', 'person')}"
         self.pausing = False

@@ -70,6 +70,30 @@ class Pass:
                 inside = not inside
         return 0.0 if inside else best
 
+    def segment_gap(self, ax: float, ay: float, bx: float, by: float) -> float:
+        """Distance (m) from the segment a-b (the stick) to the obstacle's outline; 0 when it
+        touches or crosses it."""
+        if not self.outline:
+            return max(0.0, segment_distance(ax, ay, bx, by, self.cx, self.cy) - self.extent)
+        if self.gap(ax, ay) == 0.0:
+            return 0.0
+        pts = self.outline
+        best = math.inf
+        for (px, py), (qx, qy) in zip(pts, pts[1:] + pts[:1], strict=True):
+            d1 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+            d2 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+            d3 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+            d4 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+            if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+                return 0.0
+            best = min(
+                best,
+                segment_distance(ax, ay, bx, by, px, py),
+                segment_distance(px, py, qx, qy, ax, ay),
+                segment_distance(px, py, qx, qy, bx, by),
+            )
+        return best
+
     def along(self, px: float, py: float) -> float:
         """How far (m) (px, py) is past the obstacle toward the goal (< 0: behind it)."""
         return (px - self.cx) * self.dx + (py - self.cy) * self.dy

@@ -5,13 +5,15 @@ simulated study sets it to the study's seed): the traits are drawn once from
 `SeedSequence([seed, K])`, so participant K is the same person in every trial and every
 condition, and a different K is a different person. Plain `population` draws a new
 participant from the episode's generator at every reset. Per-trial choices (the side a
-committed person takes, the switcher's first side, the gait's step durations) still come from
-the episode's generator, so one participant does not do exactly the same in every trial.
-Every other setting comes from `--set committed.KEY=V` (the walk), `responsive.`, `switcher.`
-and `hesitant.`; setting a trait the population draws (say committed.preferred_speed) is an
-error that names the `population.*` range to set instead.
+committed person takes, the switcher's first side) still come from the episode's generator,
+so one participant does not do exactly the same in every trial. Every other setting comes from
+`--set committed.KEY=V` (the walk), `responsive.`, `switcher.` and `gait.` (the helmet);
+setting a trait the population draws (say committed.preferred_speed) is an error that names
+the `population.*` range to set instead.
 
-DESCRIPTION below is the population used by `main.py study --human population`.
+The default ranges are the ones `bench/calibrate.py` fitted to the paper's IC-MPC and
+Vanilla-MPC figures (its report says which figures were fitted and which predicted);
+`describe(cfg)` is the population in words, as a study's report prints it.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import numpy as np
 
 from agents.config import ConfigError, apply_overrides
 from agents.humans.committed import CommittedConfig, CommittedHuman
-from agents.humans.hesitant import HesitantConfig, HesitantPerson
+from agents.humans.gait import GaitConfig, HeadMotion
 from agents.humans.responsive import ResponsiveConfig, ResponsivePerson
 from agents.humans.switcher import SwitcherConfig, SwitcherPerson
 from agents.protocols import HumanInput
@@ -41,32 +43,12 @@ __all__ = [
     "Participant",
     "PopulationConfig",
     "PopulationPerson",
+    "describe",
     "draw",
     "make_population",
 ]
 
-DESCRIPTION = """\
-Each simulated participant is drawn once from the study seed and their index
-(`agents/humans/population.py`):
-
-* decision style (by quota: each block of 10 consecutive participants holds exactly these
-  shares, in a seeded order): 70 % **responsive** (no side of their own; they read the
-  robot's heading and the stick's lateral motion, with a reaction delay of 0.2-0.7 s, a commit
-  threshold of 0.65-0.92, an evidence gain of 1.5-6 /s (log-uniform) and a mild side lean,
-  log-odds N(0, 0.7)), 20 % **committed** (take a side at random each trial and keep it
-  whatever the robot does), 10 % **switchers** (take a side, change their mind 0.8-1.3 m
-  before the obstacle);
-* gait (by quota as well): half of them walk in **steps and pauses** (step 0.4-1.0 s, pause
-  0.3-0.8 s), as the study observed with a robot slower than walking; the others walk
-  steadily;
-* walking: preferred speed 0.5-0.9 m/s, acceleration limit 0.7-1.5 m/s².
-
-Why this mix: IC-MPC is built for a partner who reads its motion (the responsive majority), but
-a real sample also holds people with a mind of their own (committed) and people who change plans
-(switchers), where a robot that only talks and never listens would fail; the step-and-pause gait
-is what the paper reports its participants did, and it is what makes the person's acceleration
-realistic. Within a participant both conditions meet the same traits and, trial by trial, the
-same random draws (common random numbers), so the paired tests compare the robots alone."""
+Range = tuple[float, float]
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,52 +58,115 @@ class PopulationConfig:
     Attributes:
         seed: the population's seed; participant K is drawn from SeedSequence([seed, K]).
         p_committed, p_switcher: shares of those decision styles (the rest are responsive).
-        p_hesitant: share of participants with the step-and-pause gait.
         speed: preferred walking speed range, m/s. accel: acceleration limit range, m/s².
         delay: reaction delay range, s. threshold: commit threshold range.
         gain: evidence gain range, 1/s (drawn log-uniformly). bias_sd: sd of the side lean,
         log-odds. switch: the switcher's switch distance range, m.
-        step, pause: step and pause duration ranges, s.
+        look_ahead: how far ahead they foresee the stick's sweep, s (committed.look_ahead).
+        give_way: how long a robot that will not give way keeps on before they take its side,
+        s (committed.give_way). lean: log-odds of LEFT per metre their end starts left of the
+        obstacle-goal axis, everyone's (committed.side_lean).
+        step_time, step_length, sway: the helmet's steps (s, m) and lateral sway (m each
+        side), `agents.humans.gait`.
     """
 
     seed: int = 0
     p_committed: float = 0.2
     p_switcher: float = 0.1
-    p_hesitant: float = 0.5
-    speed: tuple[float, float] = (0.5, 0.9)  # m/s
-    accel: tuple[float, float] = (0.7, 1.5)  # m/s^2
-    delay: tuple[float, float] = (0.2, 0.7)  # s
-    threshold: tuple[float, float] = (0.65, 0.92)  # probability
-    gain: tuple[float, float] = (1.5, 6.0)  # 1/s, log-uniform
+    speed: Range = (0.5, 0.9)  # m/s
+    accel: Range = (0.7, 1.5)  # m/s^2
+    delay: Range = (0.2, 0.7)  # s
+    threshold: Range = (0.65, 0.92)  # probability
+    gain: Range = (1.5, 6.0)  # 1/s, log-uniform
     bias_sd: float = 0.7  # log-odds
-    switch: tuple[float, float] = (0.8, 1.3)  # m
-    step: tuple[float, float] = (0.4, 1.0)  # s
-    pause: tuple[float, float] = (0.3, 0.8)  # s
+    switch: Range = (0.8, 1.3)  # m
+    look_ahead: Range = (1.0, 2.0)  # s
+    give_way: Range = (1.0, 4.0)  # s
+    lean: float = 3.0  # 1/m, log-odds per metre
+    step_time: Range = (0.7, 1.0)  # s
+    step_length: Range = (0.3, 0.45)  # m
+    sway: Range = (0.02, 0.035)  # m
 
     def __post_init__(self) -> None:
-        shares = (self.p_committed, self.p_switcher, self.p_hesitant)
+        shares = (self.p_committed, self.p_switcher)
         if any(not 0.0 <= p <= 1.0 for p in shares) or self.p_committed + self.p_switcher > 1.0:
             raise ValueError(
-                "p_committed, p_switcher, p_hesitant: expected shares in [0, 1] "
-                "with p_committed + p_switcher <= 1"
+                "p_committed, p_switcher: expected shares in [0, 1] with p_committed + "
+                "p_switcher <= 1"
             )
-        for name in ("speed", "accel", "delay", "threshold", "gain", "switch", "step", "pause"):
+        for name in RANGES:
             lo, hi = getattr(self, name)
             if not 0.0 < lo <= hi:
                 raise ValueError(f"{name}: expected 0 < low <= high, got {(lo, hi)}")
+        if not self.bias_sd >= 0.0:
+            raise ValueError(f"bias_sd: expected a number >= 0, got {self.bias_sd}")
+
+
+RANGES = (
+    "speed",
+    "accel",
+    "delay",
+    "threshold",
+    "gain",
+    "switch",
+    "look_ahead",
+    "give_way",
+    "step_time",
+    "step_length",
+    "sway",
+)
+
+
+def _r(lo_hi: Range, digits: int = 2) -> str:
+    return f"{lo_hi[0]:.{digits}g}-{lo_hi[1]:.{digits}g}"
+
+
+def describe(cfg: PopulationConfig) -> str:
+    """The population `cfg` in words (markdown), for a study's report."""
+    resp = 100 - round(100 * (cfg.p_committed + cfg.p_switcher))
+    return f"""\
+Each simulated participant is drawn once from the study seed and their index
+(`agents/humans/population.py`):
+
+* decision style (by quota: each block of 10 consecutive participants holds exactly these
+  shares, in a seeded order): {resp} % **responsive** (no side of their own; they read the
+  robot's heading and the stick's lateral motion, with a reaction delay of {_r(cfg.delay)} s, a
+  commit threshold of {_r(cfg.threshold)}, an evidence gain of {_r(cfg.gain)} /s (log-uniform)
+  and a mild side lean, log-odds N(0, {cfg.bias_sd:g})), {round(100 * cfg.p_committed)} %
+  **committed** (take a side at random each trial), {round(100 * cfg.p_switcher)} %
+  **switchers** (take a side, change their mind {_r(cfg.switch)} m before the obstacle);
+* foresight (everyone): they keep the stick and their body off the box by looking
+  {_r(cfg.look_ahead)} s ahead (slowing, stopping or swinging their end round the wrist), and
+  take the robot's side once it has kept on past the box on the other side for
+  {_r(cfg.give_way)} s (it will not give way);
+* walking: preferred speed {_r(cfg.speed)} m/s, acceleration limit {_r(cfg.accel)} m/s²;
+* the helmet, which motion capture tracks: steps of {_r(cfg.step_time)} s, and of up to
+  {_r(cfg.step_length)} m with a pause between them while the robot is slow, swaying
+  {_r(tuple(100 * x for x in cfg.sway))} cm to each side (`agents/humans/gait.py`).
+
+Why this mix: IC-MPC is built for a partner who reads its motion (the responsive majority), but
+a real sample also holds people with a mind of their own (committed) and people who change plans
+(switchers); everyone, as people carrying a stick do, keeps it off the box and in the end goes
+along with a robot that will not give way, which is how the study's Vanilla-MPC still
+succeeded most of the time. The step-and-pause of the head is what the paper reports its
+participants did with a robot slower than walking, and it is what the study's acceleration
+measured. Within a participant both conditions meet the same traits and, trial by trial, the
+same random draws (common random numbers), so the paired tests compare the robots alone."""
+
+
+DESCRIPTION = describe(PopulationConfig())
 
 
 @dataclass(frozen=True, slots=True)
 class Participant:
-    """One drawn participant: decision style, gait and every parameter (recorded in meta.json)."""
+    """One drawn participant: decision style and every parameter (recorded in meta.json)."""
 
     index: int | None
     kind: str  # "responsive", "committed" or "switcher"
-    hesitant: bool
     walk: CommittedConfig
+    gait: GaitConfig
     responsive: ResponsiveConfig | None = None
     switcher: SwitcherConfig | None = None
-    gait: HesitantConfig | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,13 +176,19 @@ class Bases:
     committed: CommittedConfig = field(default_factory=CommittedConfig)
     responsive: ResponsiveConfig = field(default_factory=ResponsiveConfig)
     switcher: SwitcherConfig = field(default_factory=SwitcherConfig)
-    hesitant: HesitantConfig = field(default_factory=HesitantConfig)
+    gait: GaitConfig = field(default_factory=GaitConfig)
 
 
-_WALK = "population.speed and population.accel (other walk settings: committed.KEY)"
+_WALK = "population.speed, accel, look_ahead and give_way (other walk settings: committed.KEY)"
 # section -> {drawn field: the population.* range(s) it is drawn from}
 DRAWN: dict[str, dict[str, str]] = {
-    "committed": {"preferred_speed": "population.speed", "max_accel": "population.accel"},
+    "committed": {
+        "preferred_speed": "population.speed",
+        "max_accel": "population.accel",
+        "look_ahead": "population.look_ahead",
+        "give_way": "population.give_way",
+        "side_lean": "population.lean",
+    },
     "responsive": {
         "reaction_delay": "population.delay",
         "threshold": "population.threshold",
@@ -146,12 +197,16 @@ DRAWN: dict[str, dict[str, str]] = {
         "walk": _WALK,
     },
     "switcher": {"switch_distance": "population.switch", "walk": _WALK},
-    "hesitant": {"step_time": "population.step", "pause_time": "population.pause"},
+    "gait": {
+        "step_time": "population.step_time",
+        "step_length": "population.step_length",
+        "sway": "population.sway",
+    },
 }
 
 
 def bases_from(overrides: Mapping[str, Mapping[str, Any]]) -> Bases:
-    """The base settings with the committed/responsive/switcher/hesitant overrides applied.
+    """The base settings with the committed/responsive/switcher/gait overrides applied.
 
     Raises:
         ConfigError: an override of a trait the population draws (naming the range to set
@@ -171,11 +226,11 @@ def bases_from(overrides: Mapping[str, Mapping[str, Any]]) -> Bases:
             ResponsiveConfig(walk=walk), overrides.get("responsive"), "responsive"
         ),
         switcher=apply_overrides(SwitcherConfig(walk=walk), overrides.get("switcher"), "switcher"),
-        hesitant=apply_overrides(HesitantConfig(), overrides.get("hesitant"), "hesitant"),
+        gait=apply_overrides(GaitConfig(), overrides.get("gait"), "gait"),
     )
 
 
-def _u(rng: np.random.Generator, lo_hi: tuple[float, float]) -> float:
+def _u(rng: np.random.Generator, lo_hi: Range) -> float:
     lo, hi = lo_hi
     return float(lo + (hi - lo) * rng.random())
 
@@ -183,10 +238,10 @@ def _u(rng: np.random.Generator, lo_hi: tuple[float, float]) -> float:
 BLOCK = 10  # participants per quota block
 
 
-def _quota(cfg: PopulationConfig, index: int) -> tuple[str, bool]:
-    """Decision style and gait of participant `index` by quota: in every block of `BLOCK`
-    consecutive participants the styles and gaits come in the configured shares (largest
-    remainder rounding), in an order shuffled from SeedSequence([seed, block])."""
+def _quota(cfg: PopulationConfig, index: int) -> str:
+    """Decision style of participant `index` by quota: in every block of `BLOCK` consecutive
+    participants the styles come in the configured shares (largest remainder rounding), in an
+    order shuffled from SeedSequence([seed, block])."""
     block, slot = divmod(index, BLOCK)
     rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, block, 1]))
     shares = {"committed": cfg.p_committed, "switcher": cfg.p_switcher}
@@ -197,9 +252,7 @@ def _quota(cfg: PopulationConfig, index: int) -> tuple[str, bool]:
     ]:
         counts[k] += 1
     styles = [k for k in ("responsive", "committed", "switcher") for _ in range(counts[k])]
-    n_hesitant = int(round(cfg.p_hesitant * BLOCK))
-    gaits = [True] * n_hesitant + [False] * (BLOCK - n_hesitant)
-    return styles[int(rng.permutation(BLOCK)[slot])], gaits[int(rng.permutation(BLOCK)[slot])]
+    return styles[int(rng.permutation(BLOCK)[slot])]
 
 
 def draw(
@@ -208,34 +261,45 @@ def draw(
     index: int | None = None,
     bases: Bases | None = None,
 ) -> Participant:
-    """Draw one participant. With an index, decision style and gait follow the quotas of
-    `_quota` (every full block of 10 participants holds 7 responsive, 2 committed and 1
-    switcher, 5 of each gait, by default); without one they are drawn from `rng`. The
-    continuous traits are drawn from `rng` in a fixed order, whatever the style, so changing a
-    share does not reshuffle them. Every setting not drawn comes from `bases` (default: the
-    class defaults)."""
+    """Draw one participant. With an index, the decision style follows the quotas of `_quota`
+    (every full block of 10 participants holds 7 responsive, 2 committed and 1 switcher, by
+    default); without one it is drawn from `rng`. The continuous traits are drawn from `rng`
+    in a fixed order, whatever the style, so changing a share does not reshuffle them. Every
+    setting not drawn comes from `bases` (default: the class defaults)."""
     b = bases if bases is not None else Bases()
-    style, gait_u = float(rng.random()), float(rng.random())
-    speed = _u(rng, cfg.speed)
-    walk = replace(b.committed, preferred_speed=speed, max_accel=_u(rng, cfg.accel))
+    style = float(rng.random())
+    speed, accel = _u(rng, cfg.speed), _u(rng, cfg.accel)
     delay, threshold = _u(rng, cfg.delay), _u(rng, cfg.threshold)
     lo, hi = cfg.gain
     gain = math.exp(_u(rng, (math.log(lo), math.log(hi))))
     bias = float(cfg.bias_sd * rng.standard_normal())
     switch = _u(rng, cfg.switch)
-    step, pause = _u(rng, cfg.step), _u(rng, cfg.pause)
+    look, patience = _u(rng, cfg.look_ahead), _u(rng, cfg.give_way)
+    gait = replace(
+        b.gait,
+        step_time=_u(rng, cfg.step_time),
+        step_length=_u(rng, cfg.step_length),
+        sway=_u(rng, cfg.sway),
+    )
+    walk = replace(
+        b.committed,
+        preferred_speed=speed,
+        max_accel=accel,
+        look_ahead=look,
+        give_way=patience,
+        side_lean=cfg.lean,
+    )
     if index is not None:
-        kind, hesitant = _quota(cfg, index)
+        kind = _quota(cfg, index)
     else:
         kind = "responsive"
         if style < cfg.p_committed + cfg.p_switcher:
             kind = "committed" if style < cfg.p_committed else "switcher"
-        hesitant = gait_u < cfg.p_hesitant
     return Participant(
         index=index,
         kind=kind,
-        hesitant=hesitant,
         walk=walk,
+        gait=gait,
         responsive=replace(
             b.responsive, reaction_delay=delay, threshold=threshold, gain=gain, bias=bias, walk=walk
         )
@@ -244,20 +308,17 @@ def draw(
         switcher=replace(b.switcher, switch_distance=switch, walk=walk)
         if kind == "switcher"
         else None,
-        gait=replace(b.hesitant, step_time=step, pause_time=pause) if hesitant else None,
     )
 
 
 def build(p: Participant) -> HumanInput:
-    """The person a participant is."""
-    person: HumanInput
+    """The person a participant is (with their helmet)."""
+    head = HeadMotion(p.gait)
     if p.kind == "committed":
-        person = CommittedHuman("random", p.walk)
-    elif p.kind == "switcher":
-        person = SwitcherPerson(p.switcher)
-    else:
-        person = ResponsivePerson(p.responsive)
-    return HesitantPerson(person, p.gait) if p.hesitant else person
+        return CommittedHuman("random", p.walk, head=head)
+    if p.kind == "switcher":
+        return SwitcherPerson(p.switcher, head)
+    return ResponsivePerson(p.responsive, head)
 
 
 def participant_rng(seed: int, index: int) -> np.random.Generator:
@@ -295,6 +356,11 @@ class PopulationPerson:
         assert self.person is not None
         self.person.reset(scene, start, person_rng)
 
+    @property
+    def head(self) -> HeadMotion | None:
+        """The participant's helmet (None before the first draw of plain `population`)."""
+        return getattr(self.person, "head", None)
+
     def read(self, obs: Observation) -> HumanCommand:
         """The participant's walking velocity."""
         assert self.person is not None, "PopulationPerson.read() before reset()"
@@ -307,7 +373,7 @@ def make_population(
     """Registry factory: `population` (a new participant each trial) or `population:K`.
 
     Raises:
-        ConfigError: a bad `population.*` setting, or a committed/responsive/switcher/hesitant
+        ConfigError: a bad `population.*` setting, or a committed/responsive/switcher/gait
             override of a trait the population draws (see `bases_from`).
     """
     cfg = apply_overrides(PopulationConfig(), overrides.get("population"), "population")

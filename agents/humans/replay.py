@@ -3,7 +3,9 @@
 The recorder writes the person's commands at full precision, one per tick (`h` in
 ticks.jsonl). `ReplayPerson.read(obs)` returns the command recorded at the tick whose time is
 `obs.t` (matched to the nearest recorded tick within half a tick), whatever the observation;
-before the first and after the last recorded command it stands still. Re-simulating a
+before the first and after the last recorded command it stands still. Its helmet moves over
+the replayed body as the recorded person's did (`meta.json` human.head, `agents.humans.gait`).
+Re-simulating a
 recording with this person, the same scene, start, seed and robot configuration reproduces the
 trial tick by tick (`python main.py check RUN_DIR`); a different robot shows what that robot
 would have done with the same person's steps (who then no longer reacts to it).
@@ -18,7 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from agents.recording import RecordingError, read_tick_rows
+from agents.humans.gait import GaitConfig, HeadMotion
+from agents.recording import RecordingError, read_meta, read_tick_rows
 from agents.types import HumanCommand, Observation
 
 if TYPE_CHECKING:
@@ -65,6 +68,18 @@ def read_commands(run_dir: str | Path) -> tuple[np.ndarray, list[tuple[float, fl
     return np.asarray(times, dtype=float), cmds
 
 
+def recorded_head(run_dir: str | Path) -> HeadMotion | None:
+    """The helmet of the recorded person (`meta.json` human.head), or None for a recording
+    whose person had none: the marker moves with the replayed body as it did then."""
+    head = (read_meta(run_dir).get("human") or {}).get("head")
+    if not isinstance(head, dict):
+        return None
+    try:
+        return HeadMotion(GaitConfig(**head))
+    except (TypeError, ValueError) as exc:
+        raise ReplayError(f"{Path(run_dir) / 'meta.json'}: human.head: {exc}") from None
+
+
 class ReplayPerson:
     """HumanInput replaying a recorded person's commands by tick time."""
 
@@ -73,6 +88,7 @@ class ReplayPerson:
     def __init__(self, config: ReplayConfig) -> None:
         self.config = config
         self.times, self.commands = read_commands(config.run_dir)
+        self.head = recorded_head(config.run_dir)
         dt = np.diff(self.times)
         self._half_tick = 0.5 * float(np.median(dt)) if dt.size else 1.0
         self._next = 0

@@ -4,9 +4,10 @@ This is the partner IC-MPC assumes. The person has no side of their own at first
 straight ahead (along the obstacle-goal direction, keeping the robot's pace along the stick)
 and watch two cues, as they were `reaction_delay` seconds ago:
 
-* the stick's lateral motion: the stick centre's velocity across the obstacle-goal axis
-  (positive toward the LEFT side, method.md §1), over 0.2 s, in units of `cue_speed` and
-  clipped to ±1;
+* the stick's lateral motion as the robot moves it: the velocity of the robot's end of the
+  stick across the obstacle-goal axis (positive toward the LEFT side, method.md §1), over
+  0.2 s, in units of `cue_speed` and clipped to ±1 (their own end's motion is their own doing,
+  not a cue to the robot's mind);
 * the robot's heading: the lateral component of the base's unit heading (±1 when it faces
   straight across), weighted by `heading_weight`.
 
@@ -38,7 +39,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from agents.config import apply_overrides
+from agents.humans.carrying import robot_base, robot_end
 from agents.humans.committed import CommittedConfig
+from agents.humans.foresight import GiveWay, side_lean
+from agents.humans.gait import HeadMotion, head_from
 from agents.humans.side_walker import SideWalker
 from agents.types import HumanCommand, Observation
 
@@ -64,7 +68,7 @@ class ResponsiveConfig:
         bias: the person's own lean before seeing anything, log-odds of LEFT (0 = none).
         decide_distance: commit at the latest when the person or the stick centre (whichever
             is nearer) is this close to the first obstacle along the obstacle-goal axis, m.
-        cue_speed: lateral stick speed that counts as a full cue, m/s.
+        cue_speed: lateral speed of the robot's end that counts as a full cue, m/s.
         undecided_speed: the most they walk at while undecided (edging forward, keeping at
             most the pace of the robot's end along the axis), m/s.
         walk: how they walk (the committed person's settings, `--set committed.KEY=VALUE`).
@@ -105,13 +109,18 @@ class ResponsivePerson:
 
     name = "responsive"
 
-    def __init__(self, config: ResponsiveConfig | None = None) -> None:
+    def __init__(
+        self, config: ResponsiveConfig | None = None, head: HeadMotion | None = None
+    ) -> None:
         self.config = config or ResponsiveConfig()
+        self.head = head if head is not None else HeadMotion()
+        self.yielding = GiveWay(self.config.walk.give_way)
         self.walker = SideWalker(self.config.walk)
         self.log_odds = self.config.bias
+        self._lean = self.config.bias  # the bias plus the lean to the side they start on
         self.side: str | None = None
         self.decided_at: float | None = None
-        self._seen: deque[tuple[float, float, float]] = deque()  # t, stick x, stick y
+        self._seen: deque[tuple[float, float, float]] = deque()  # t, robot's end x, y
         self._cues: deque[tuple[float, float]] = deque()  # t, cue
         self._t = 0.0
 
@@ -123,7 +132,9 @@ class ResponsivePerson:
     def reset(self, scene: Scene, start: str, rng: np.random.Generator) -> None:
         """Forget the last trial; plan both sides."""
         self.walker.reset(scene, start, rng)
-        self.log_odds, self.side, self.decided_at = self.config.bias, None, None
+        self._lean = self.config.bias + side_lean(scene, start, self.config.walk.side_lean)
+        self.log_odds, self.side, self.decided_at = self._lean, None, None
+        self.yielding.reset()
         self._seen.clear()
         self._cues.clear()
         self._t = 0.0
@@ -131,7 +142,9 @@ class ResponsivePerson:
     def _cue(self, obs: Observation) -> float:
         """This tick's evidence for LEFT (> 0) or RIGHT (< 0), before the reaction delay."""
         cfg, w = self.config, self.walker
-        x, y = w.stick_xy(obs)
+        sc = w.scene
+        assert sc is not None
+        x, y, _, _ = robot_end(obs, sc.wrist_xy)
         self._seen.append((obs.t, x, y))
         while len(self._seen) > 2 and self._seen[1][0] <= obs.t - MOTION_WINDOW:
             self._seen.popleft()
@@ -154,7 +167,7 @@ class ResponsivePerson:
         if self._cues[0][0] > seen_at + 1e-9:
             return  # nothing seen long enough ago yet
         cue = self._cues[0][1]
-        self.log_odds += dt * (cfg.gain * cue - (self.log_odds - cfg.bias) / cfg.memory)
+        self.log_odds += dt * (cfg.gain * cue - (self.log_odds - self._lean) / cfg.memory)
         p = self.p_left
         if p >= cfg.threshold or 1.0 - p >= cfg.threshold:
             self._commit("left" if p >= 0.5 else "right", obs)
@@ -181,6 +194,10 @@ class ResponsivePerson:
             self._update(obs)
         if self.side is None:
             self._deadline(obs)
+        w = self.walker
+        if self.side is not None and w.scene is not None:
+            base = robot_base(obs)
+            self.side = self.yielding.side(obs.t, self.side, w.sides["left"].passes, base)
         return HumanCommand(*self.walker.command(obs, self.side, self.config.undecided_speed))
 
 
@@ -194,4 +211,4 @@ def make_responsive(
         raise UnknownNameError(f"unknown person 'responsive:{variant}'; expected: responsive")
     walk = apply_overrides(CommittedConfig(), overrides.get("committed"), "committed")
     cfg = apply_overrides(ResponsiveConfig(walk=walk), overrides.get("responsive"), "responsive")
-    return ResponsivePerson(cfg)
+    return ResponsivePerson(cfg, head_from(overrides))

@@ -16,6 +16,7 @@ import numpy as np
 from agents.geometry import stick_pose_scalar
 from agents.humans.carrying import limit_accel, robot_end
 from agents.humans.committed import CommittedConfig, CommittedHuman
+from agents.humans.foresight import guard_stick
 from agents.humans.passing import obstacle_extent
 from agents.types import Observation
 
@@ -55,7 +56,7 @@ class SideWalker:
 
     def __init__(self, walk: CommittedConfig | None = None) -> None:
         self.walk = walk or CommittedConfig()
-        self.sides = {s: CommittedHuman(s, self.walk) for s in ("left", "right")}
+        self.sides = {s: CommittedHuman(s, self.walk, yielding=False) for s in ("left", "right")}
         self.axis = (0.0, 0.0, 0.0, -1.0)
         self.cmd = (0.0, 0.0)
         self._t = 0.0
@@ -153,6 +154,12 @@ class SideWalker:
                 undecided_speed,
             )
             tx, ty = speed * ax, speed * ay
+            sc, body = self.scene, self.scene.person_radius
+            hx, hy, _ = obs.tf_map_human
+            passes = self.sides["left"].passes
+            tx, ty, _ = guard_stick(
+                self.walk, passes, robot_end(obs, sc.wrist_xy), hx, hy, tx, ty, body
+            )
         else:
             target = self.sides[side or "left"].read(obs)
             tx, ty = target.vx, target.vy

@@ -19,7 +19,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from agents.config import apply_overrides
+from agents.humans.carrying import robot_base
 from agents.humans.committed import SIDES, CommittedConfig
+from agents.humans.foresight import GiveWay, p_left, side_lean
+from agents.humans.gait import HeadMotion, head_from
 from agents.humans.side_walker import SideWalker
 from agents.registry import UnknownNameError
 from agents.types import HumanCommand, Observation
@@ -60,8 +63,12 @@ class SwitcherPerson:
     Attributes: `side` (the side now), `switched_at` (s, or None).
     """
 
-    def __init__(self, config: SwitcherConfig | None = None) -> None:
+    def __init__(
+        self, config: SwitcherConfig | None = None, head: HeadMotion | None = None
+    ) -> None:
         self.config = config or SwitcherConfig()
+        self.head = head if head is not None else HeadMotion()
+        self.yielding = GiveWay(self.config.walk.give_way)
         self.name = f"switcher:{self.config.first}"
         self.walker = SideWalker(self.config.walk)
         self.side = "left" if self.config.first == "random" else self.config.first
@@ -71,18 +78,24 @@ class SwitcherPerson:
         """Draw (or take) the first side and plan both sides from the start."""
         self.walker.reset(scene, start, rng)
         first = self.config.first
-        self.side = first if first != "random" else ("left" if rng.random() < 0.5 else "right")
+        left = p_left(side_lean(scene, start, self.config.walk.side_lean))
+        self.side = first if first != "random" else ("left" if rng.random() < left else "right")
         self.switched_at = None
+        self.yielding.reset()
 
     def read(self, obs: Observation) -> HumanCommand:
         """Walk the current side; switch once when the obstacle is `switch_distance` away."""
         w = self.walker
-        if self.switched_at is None and w.scene is not None and w.scene.obstacles:
+        mine = self.switched_at is None and self.yielding.gave_way == 0  # not yet changed
+        if mine and w.scene is not None and w.scene.obstacles:
             x, y = w.stick_xy(obs)
             hx, hy, _ = obs.tf_map_human
             near = min(w.distance_to_obstacle(x, y), w.distance_to_obstacle(hx, hy))
             if near <= self.config.switch_distance:
                 self.side, self.switched_at = OTHER[self.side], obs.t
+        if w.scene is not None:
+            base = robot_base(obs)
+            self.side = self.yielding.side(obs.t, self.side, w.sides["left"].passes, base)
         return HumanCommand(*w.command(obs, self.side))
 
 
@@ -100,4 +113,4 @@ def make_switcher(
     cfg = apply_overrides(
         SwitcherConfig(first=first, walk=walk), overrides.get("switcher"), "switcher"
     )
-    return SwitcherPerson(cfg)
+    return SwitcherPerson(cfg, head_from(overrides))

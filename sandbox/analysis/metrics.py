@@ -2,13 +2,17 @@
 
 `trial_metrics(rec)` returns a flat, JSON-ready dict:
 
-* `outcome`, `cause`, `success` (outcome `goal`), `end_time_s`, `completion_time_s` (the time
-  the stick reached the goal; None unless successful).
+* `outcome`, `cause`, `success` (outcome `goal`), `end_time_s`, `completion_time_s` (the end
+  of a successful trial: in simulation the robot's stop after the stick reached the goal
+  region, as the study timed its trials; None unless successful), `goal_region_s` (when the
+  stick first reached the goal region, from the `goal_region` event; None if it did not or
+  the recording has no such event).
 * `accel_mps2`: the person's mean acceleration as the released analysis computes it
   (`signals.mean_acceleration`: drop the first 1 s and the last 4 s, resample to 10 Hz at three
   phase offsets, keep the series with the smallest peak speed, difference twice, average the
   norms). The released analysis read helmet positions at 120 Hz; here the person's tracked
-  positions at the tick rate (60 Hz in simulation) are used, with the offsets spread over the
+  positions (the simulated helmet, `agents.humans.gait`) at the tick rate (60 Hz in
+  simulation) are used, with the offsets spread over the
   0.1 s period in the same way (0, 2 and 4 ticks at 60 Hz; 0, 4 and 8 samples at 120 Hz).
 * `path_stick_m`, `path_human_m`, `path_robot_m`: path lengths.
 * `winding`, `side`: per obstacle, the winding number of the stick-centre path, anchored so a
@@ -17,7 +21,7 @@
   joins them, e.g. "left" or "left,right"; None if any obstacle is not passed.
 * `clearance_stick_m`, `clearance_robot_m`, `clearance_human_m`: minimum distance over the trial
   to any obstacle surface: the stick as a segment, the robot's footprint rectangle, the person's
-  body circle.
+  body circle (the simulator's true body when recorded, not the helmet).
 * `force_mean_n`, `force_p95_n`, `force_max_n` per recorded grasp force (ground truth).
 * `entropy_source` ("agent" when the controller reported its belief, "observer" when it was
   recomputed from the recording with the released inference, None otherwise);
@@ -86,7 +90,7 @@ def clearances(rec: Recording, scene: Scene, stick: np.ndarray) -> dict[str, flo
     wrist_end, hand_end = stick_ends(stick, scene.stick_length)
     size, radius = scene.base_size, scene.person_radius
     a, b = signals.rectangle_edges(recorded.robot_poses(rec), size[0], size[1], (0.0, 0.0))
-    person = recorded.human_xy(rec)
+    person = recorded.body_xy(rec)
     d_stick = d_robot = d_human = math.inf
     for o in scene.obstacles:
         d_stick = min(d_stick, float(signals.segment_clearance(wrist_end, hand_end, o).min()))
@@ -176,6 +180,7 @@ def trial_metrics(rec: Recording, scene: Scene | None = None) -> dict[str, Any]:
         "success": success,
         "end_time_s": float(o.t) if o is not None else (float(rec.t[-1]) if len(rec.t) else 0.0),
         "completion_time_s": float(o.t) if success and o is not None else None,
+        "goal_region_s": next((float(e.t) for e in rec.events if e.kind == "goal_region"), None),
         "accel_mps2": _num(signals.mean_acceleration(rec.t, person)),
         "path_stick_m": signals.path_length(stick[:, :2]),
         "path_human_m": signals.path_length(person),

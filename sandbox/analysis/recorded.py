@@ -43,6 +43,13 @@ def human_xy(rec: Recording) -> np.ndarray:
     return np.stack([rec.column("human_x"), rec.column("human_y")], 1)
 
 
+def body_xy(rec: Recording) -> np.ndarray:
+    """The person's body centre `(n, 2)` (m): the simulator's true pose when recorded (the disc
+    the stick pulls on), else the tracked position (`human_xy`)."""
+    got = _truth_xy(rec, "human")
+    return got if got is not None else human_xy(rec)
+
+
 def force_norms(rec: Recording) -> dict[str, np.ndarray]:
     """Interaction force magnitudes (N) per tick from ground truth: `wrist` and `hand`.
 

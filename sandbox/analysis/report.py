@@ -156,8 +156,9 @@ def breakdown(rows: Sequence[TrialRow], robots: Sequence[str]) -> dict[str, Any]
         person = r.get("person") or {}
         groups = [("start", str(r.get("start")))]
         if "kind" in person:
-            gait = "step-and-pause" if person.get("hesitant") else "steady"
-            groups += [("person", person["kind"]), ("person", gait)]
+            groups.append(("person", person["kind"]))
+        if "hesitant" in person:
+            groups.append(("person", "step-and-pause" if person["hesitant"] else "steady"))
         for table, key in groups:
             cell = out[table].setdefault(key, {}).setdefault(cond, [0, 0])
             cell[0] += ok

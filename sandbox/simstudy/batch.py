@@ -59,7 +59,9 @@ def person_traits(meta: dict[str, Any]) -> dict[str, Any]:
     cfg = human.get("config") or {}
     out: dict[str, Any] = {"spec": human.get("spec", human.get("name"))}
     if "kind" in cfg:
-        out.update(kind=cfg["kind"], hesitant=bool(cfg.get("hesitant")))
+        out["kind"] = cfg["kind"]
+        if "hesitant" in cfg:  # recordings of the population that had a step-and-pause share
+            out["hesitant"] = bool(cfg["hesitant"])
     return out
 
 
