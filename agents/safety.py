@@ -170,7 +170,9 @@ class SafetyLayer:
         events: list[Event] = []
         self.stats["ticks"] = self.stats.get("ticks", 0) + 1
         reasons = self._reasons(obs, cmd, info, events)
-        turn = self._fence_turn(obs, cmd) if list(reasons) == ["geofence"] else None
+        turn = None
+        if reasons and len(reasons) == 1 and "geofence" in reasons:
+            turn = self._fence_turn(obs, cmd)
         if turn is not None:
             if not self._turning:
                 events.append(
@@ -182,10 +184,11 @@ class SafetyLayer:
                 )
             reasons = {}
         self._turning = turn is not None
-        started = [r for r in reasons if r not in self.active]
-        for r in started:
-            events.append(Event(obs.t, "safety_stop", f"{r}: {reasons[r]}"))
-        if self.active and not reasons:
+        if reasons:
+            for r in reasons:
+                if r not in self.active:
+                    events.append(Event(obs.t, "safety_stop", f"{r}: {reasons[r]}"))
+        elif self.active:
             events.append(Event(obs.t, "safety_resume", "cleared: " + ", ".join(self.active)))
         self.active = reasons
         if reasons:
@@ -219,8 +222,13 @@ class SafetyLayer:
         reasons.update(self._decision_faults)
         if not _finite(cmd.v, cmd.omega):
             reasons.setdefault("agent_nan", f"non-finite command ({cmd.v}, {cmd.omega})")
-        row = obs.as_row()
-        if not _finite(*row[:11]):
+        (rx, ry, rth), (v, w), (hx, hy, hth), (hvx, hvy) = (
+            obs.tf_map_robot,
+            obs.v_robot,
+            obs.tf_map_human,
+            obs.v_map_human,
+        )
+        if not _finite(rx, ry, rth, v, w, obs.wrist_yaw, hx, hy, hth, hvx, hvy):
             reasons["bad_observation"] = "non-finite value in the observation"
         if not obs.mocap_age <= cfg.max_data_age:
             reasons["stale_mocap"] = (
@@ -289,4 +297,6 @@ class SafetyLayer:
         if k < 1.0:
             v, w = self._prev.v + k * dv, self._prev.omega + k * dw
             st["accel_limited"] += 1
+        elif v == cmd.v and w == cmd.omega:  # within every bound: the same command
+            return cmd
         return RobotCommand(v, w)

@@ -104,7 +104,8 @@ class SimDriver:
             events.append(Event(obs.t, "human_cmd_nan", f"non-finite person command {human_cmd}"))
             hx = hy = 0.0
         world.step(v, omega, hx, hy)
-        events.extend(world.drain_events())
+        if world.has_events:
+            events.extend(world.drain_events())
         self._obs, self._own = self._observe()
         info: dict[str, Any] = {
             "truth": world.truth(),
@@ -136,20 +137,27 @@ class SimDriver:
                     self._odom[0] + cfg.odom_noise_v * float(e[0]),
                     self._odom[1] + cfg.odom_noise_omega * float(e[1]),
                 )
-        (rx, ry), (bx, by), bv = w.robot_xy, w.person_xy, w.person_v
-        rth, pth = (th + math.pi) % (2.0 * math.pi) - math.pi, w.heading
+        rth = (th + math.pi) % (2.0 * math.pi) - math.pi
+        (rx, ry), (bx, by), bv, pth = w.robot_xy, w.person_xy, w.person_v, w.heading
         px, py, hv = bx, by, bv
         if self.head is not None:
             px, py, hvx, hvy = self.head.update(t, bx, by, bv[0], bv[1])
             hv = (hvx, hvy)
-        if self._noisy:
-            assert self._noise_rng is not None
-            e = self._noise_rng.standard_normal(8).tolist()
-            sxy, sth, sv = cfg.mocap_noise_xy, cfg.mocap_noise_theta, cfg.mocap_noise_v
-            rx, ry, rth = rx + sxy * e[0], ry + sxy * e[1], _wrap(rth + sth * e[2])
-            px, py, pth = px + sxy * e[3], py + sxy * e[4], _wrap(pth + sth * e[5])
-            hv = (hv[0] + sv * e[6], hv[1] + sv * e[7])
-        robot, age = (rx, ry, rth), t - self._odom_t
+        age = t - self._odom_t
+        if not self._noisy:
+            robot = (rx, ry, rth)
+            yaw = w.stick_th - th  # the wrist yaw
+            obs = Observation(t, robot, self._odom, yaw, (px, py, pth), hv, age, 0.0)
+            if self.head is None:
+                return obs, obs
+            return obs, Observation(t, robot, self._odom, yaw, (bx, by, pth), bv, age, 0.0)
+        assert self._noise_rng is not None
+        e = self._noise_rng.standard_normal(8).tolist()
+        sxy, sth, sv = cfg.mocap_noise_xy, cfg.mocap_noise_theta, cfg.mocap_noise_v
+        rx, ry, rth = rx + sxy * e[0], ry + sxy * e[1], _wrap(rth + sth * e[2])
+        px, py, pth = px + sxy * e[3], py + sxy * e[4], _wrap(pth + sth * e[5])
+        hv = (hv[0] + sv * e[6], hv[1] + sv * e[7])
+        robot = (rx, ry, rth)
         obs = Observation(t, robot, self._odom, w.wrist_yaw, (px, py, pth), hv, age, 0.0)
         own = Observation(t, robot, self._odom, w.wrist_yaw, (bx, by, w.heading), bv, age, 0.0)
         return obs, own

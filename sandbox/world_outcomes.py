@@ -115,6 +115,17 @@ class WorldOutcomes:
             t, who, name = self._contacts[0]
             return Outcome("collision", f"{who} touched {name}", t)
         cfg, sc = self.config, self.scene
+        ws, drop = sc.workspace, cfg.drop_stretch
+        (ax, ay), (bx, by) = self.wrist_end, self.hand_end
+        if (  # the usual tick: nothing dropped, both ends inside
+            self.wrist_stretch <= drop
+            and self.hand_stretch <= drop
+            and ws.x_min <= ax <= ws.x_max
+            and ws.y_min <= ay <= ws.y_max
+            and ws.x_min <= bx <= ws.x_max
+            and ws.y_min <= by <= ws.y_max
+        ):
+            return None
         for label, stretch in (("wrist", self.wrist_stretch), ("hand", self.hand_stretch)):
             if stretch > cfg.drop_stretch:
                 return Outcome(
@@ -123,7 +134,6 @@ class WorldOutcomes:
                     f"(> drop_stretch {cfg.drop_stretch:g} m)",
                     self.t,
                 )
-        ws = sc.workspace
         for label, (x, y) in (("wrist", self.wrist_end), ("hand", self.hand_end)):
             if not ws.contains(x, y):
                 return Outcome(
@@ -171,6 +181,11 @@ class WorldOutcomes:
         if not end:
             return None
         return Outcome("goal", region + end, failure.t if failure is not None else self.t)
+
+    @property
+    def has_events(self) -> bool:
+        """True when `drain_events` has something to return."""
+        return bool(self._events)
 
     def drain_events(self) -> list[Event]:
         """Events since the last call (contacts between robot and person, wrist limits)."""

@@ -2,7 +2,8 @@
 `run(args) -> int`; modules import heavy libraries inside `run` so `--help` stays fast.
 
 Bad input (a scene, a config value, a name) prints one line naming the file, the key and what
-was expected, and exits with code 2; no traceback.
+was expected (a file with several mistakes: one such line for each), and exits with code 2; no
+traceback.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from agents.recording import RecordingError
 from agents.registry import UnknownNameError
 from agents.stretch.mocap import MocapError
 from sandbox.cli.common import OneLineParser, UsageError
+from sandbox.simstudy.engine import EngineError
 from scenes.toml_table import TableError
 
 __all__ = ["COMMANDS", "USER_ERRORS", "UsageError", "build_parser", "main"]
@@ -33,10 +35,12 @@ COMMANDS: dict[str, str] = {
     "robot": "sandbox.cli.robot",
     "export": "sandbox.cli.export",
     "import": "sandbox.cli.import_bag",
+    "sweep": "sandbox.cli.sweep",
 }
 # bad input (a scene, study or session file, a setting, a name, a recording) and motion
-# capture that cannot be reached (a tracked person): one line, exit 2
-USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError)
+# capture or a Ray cluster that cannot be reached (a tracked person, --engine ray): one line,
+# exit 2
+USER_ERRORS = (TableError, ConfigError, UnknownNameError, RecordingError, MocapError, EngineError)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -67,5 +71,6 @@ def main(argv: list[str] | None = None) -> int:
             return default.run(args)
         return int(args._run(args))
     except USER_ERRORS + (UsageError,) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [""]:  # a file's every mistake, one per line
+            print(f"error: {line}", file=sys.stderr)
         return 2

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sandbox.cli.common import add_settings_arguments, jobs, positive_float, recordings_folder, seed
+from sandbox.cli.engines import add_engine_arguments, engine_from_args
 
 if TYPE_CHECKING:
     from sandbox.simstudy.study import StudyConfig
@@ -48,6 +49,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--resume", action="store_true", help="continue a study in DIR; finished trials are kept"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_arguments(p)
     add_settings_arguments(p, " for every trial")
 
 
@@ -69,17 +71,25 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--participants: expected at least 1, got {args.participants}")
     if not args.max_time > 0:
         raise UsageError(f"--max-time: expected a positive duration in s, got {args.max_time}")
-    _check_names(robots, args.human)
+    check_names(robots, args.human)
     starts = tuple(s.strip() for s in (args.starts or "").split(",") if s.strip())
     trial = TrialSpec(
         scene=args.scene, human=args.human, max_time=args.max_time, overrides=overrides_from(args)
     )
     cfg = StudyConfig(trial, robots, args.participants, args.seed, starts)
-    _check_trial(cfg)
+    check_trial(cfg)
+    engine = engine_from_args(args)
     recordings_folder(args.out)
-    n_jobs = args.jobs if args.jobs > 0 else default_jobs()
+    n_jobs = args.jobs if args.jobs > 0 else default_jobs(engine)
     try:
-        run = run_study(cfg, args.out, jobs=n_jobs, resume=args.resume, progress=not args.quiet)
+        run = run_study(
+            cfg,
+            args.out,
+            jobs=n_jobs,
+            resume=args.resume,
+            progress=not args.quiet,
+            engine=engine,
+        )
     except StudyError as exc:
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt:
@@ -94,21 +104,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_names(robots: tuple[str, ...], human: str) -> None:
-    from agents.registry import AGENTS, HUMANS, UnknownNameError, split_spec
+def check_names(robots: tuple[str, ...], human: str) -> None:
+    from agents.registry import check_name
 
     for r in robots:
-        if split_spec(r)[0] not in AGENTS:
-            raise UnknownNameError(
-                f"unknown robot {r!r}; expected one of: {', '.join(sorted(AGENTS))}"
-            )
-    if split_spec(human)[0] not in HUMANS:
-        raise UnknownNameError(
-            f"unknown human {human!r}; expected one of: {', '.join(sorted(HUMANS))}"
-        )
+        check_name(r, "robot")
+    check_name(human, "human")
 
 
-def _check_trial(cfg: StudyConfig) -> None:
+def check_trial(cfg: StudyConfig) -> None:
     """Build and start the first planned trial of each robot before the study starts, so that
     a bad setting (`--set committed.nope=1`, a trait the population draws) or a robot that
     refuses the scene (the reference profile with two obstacles) is one line and exit code 2,
@@ -133,15 +137,14 @@ def _notes(human: str) -> list[str]:
 
 
 def _print(summary: dict, out: str) -> None:
-    from sandbox.analysis.report import table_md
+    from sandbox.analysis.report import pair_text, table_md
 
     t = summary["timing"]
     rate = "–" if t["trials_per_s"] is None else f"{t['trials_per_s']:.2f} trials/s"
     print("\n".join(table_md(summary)[:-2]))
     for key in ("success", "completion_time_s", "accel_mps2"):
         for pr in summary["tests"][key]["pairwise"]:
-            p = "–" if pr["p"] is None else f"{pr['p']:.3g}"
-            print(f"  {key}: {pr['a']} − {pr['b']}: Wilcoxon W = {pr['w']}, p = {p}, n = {pr['n']}")
+            print(f"  {key}: {pr['a']} − {pr['b']}: {pair_text(pr)}")
     print(
         f"{t['trials_run']} trials run ({t['trials_skipped']} already finished) in "
         f"{t['run_wall_s']:.1f} s on {t['jobs']} job(s), {rate}; report: {out}/report.md",
