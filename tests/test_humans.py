@@ -19,6 +19,7 @@ from agents.humans.population import (
 )
 from agents.humans.responsive import ResponsiveConfig, ResponsivePerson
 from agents.humans.switcher import SwitcherConfig, SwitcherPerson
+from agents.humans.walking import CommittedConfig
 from agents.registry import UnknownNameError, make_human
 from agents.spec import TrialSpec
 from agents.types import Decision, RobotCommand
@@ -94,25 +95,32 @@ def test_committed_keeps_its_side_whatever_the_robot_does() -> None:
     assert lateral_cmd(ticks, 0.5, 4.0) > 0.05
 
 
-def test_committed_leads_the_stick_over_to_its_side() -> None:
+def test_committed_asks_the_stick_over_to_its_side_without_hauling_the_robot() -> None:
     # side by side, the robot's end on the LEFT of the axis and a robot driving straight on:
-    # the person committed to RIGHT holds back and drags the robot's end over to their side
+    # the person committed to RIGHT (and, here, never giving way) holds back abreast of the
+    # robot's end and tugs it their way, but does not drag a robot through a light stick
     def wrist_x(k) -> float:  # type: ignore[no-untyped-def]
         return float(k.truth["stick_ends"][0])
 
-    led = run(CommittedHuman("right"), Scripted(0.2), start="side", seconds=4.0)
-    free = run(CommittedHuman("right", lead_over=False), Scripted(0.2), start="side", seconds=4.0)
-    assert wrist_x(led[-1]) < wrist_x(led[0]) - 0.3  # the robot's end moved toward -x
-    assert abs(wrist_x(free[-1]) - wrist_x(free[0])) < 0.1  # it holds its line otherwise
-    assert lateral_cmd(led, 0.5, 4.0) < -0.2  # walking across toward their side
-    # meanwhile they stay abreast of the robot's end instead of walking ahead toward the box
-    assert led[-1].obs.tf_map_human[1] > free[-1].obs.tf_map_human[1] + 0.5
-    assert abs(led[-1].obs.tf_map_human[1] - led[-1].truth["stick_ends"][1]) < 0.3
+    stubborn = CommittedConfig(give_way=math.inf)
+    led = run(CommittedHuman("right", stubborn), Scripted(0.2), start="side", seconds=4.0)
+    free = run(
+        CommittedHuman("right", stubborn, lead_over=False), Scripted(0.2), start="side", seconds=4.0
+    )
+    assert lateral_cmd(led, 0.5, 4.0) < -0.05  # stepping across toward their side
     assert lateral_cmd(free, 0.5, 4.0) > -0.1
+    tug = np.mean([k.truth["grasp_force"][1] for k in led if 1.0 < k.t < 4.0])
+    assert 10.0 < tug < 100.0  # felt by the robot, short of its wheels' 100 N grip
+    assert abs(wrist_x(led[-1]) - wrist_x(led[0])) < 0.1  # the robot's end holds its line
+    # meanwhile they stay abreast of the robot's end instead of walking ahead toward the box
+    body = [k.truth["human"] for k in (led[-1], free[-1])]
+    assert body[0][1] > body[1][1] + 0.5
+    assert abs(body[0][1] - led[-1].truth["stick_ends"][1]) < 0.3
 
 
 def test_switcher_switches_once() -> None:
-    person = SwitcherPerson(SwitcherConfig(first="left", switch_distance=1.2))
+    walk = CommittedConfig(give_way=math.inf)  # their own change of mind, no giving way
+    person = SwitcherPerson(SwitcherConfig(first="left", switch_distance=1.2, walk=walk))
     ticks = run(person, Scripted(0.25), seconds=6.0)
     assert person.switched_at is not None and person.side == "right"
     t = person.switched_at
@@ -145,12 +153,19 @@ def test_population_draws_are_seeded_and_varied() -> None:
     for block in range(0, 400, 10):  # quotas hold in every block of ten
         kinds = [p.kind for p in people[block : block + 10]]
         assert (kinds.count("responsive"), kinds.count("committed")) == (7, 2)
-        assert sum(p.hesitant for p in people[block : block + 10]) == 5
     assert len({tuple(p.kind for p in people[b : b + 10]) for b in range(0, 400, 10)}) > 10
     free = [draw(cfg, np.random.default_rng(k)) for k in range(400)]  # no index: drawn
     assert abs([p.kind for p in free].count("responsive") / 400 - 0.7) < 0.08
-    speeds = [p.walk.preferred_speed for p in people]
-    assert min(speeds) >= 0.5 and max(speeds) <= 0.9 and np.std(speeds) > 0.05
+    for name, values in (
+        ("speed", [p.walk.preferred_speed for p in people]),
+        ("look_ahead", [p.walk.look_ahead for p in people]),
+        ("give_way", [p.walk.give_way for p in people]),
+        ("step_time", [p.gait.step_time for p in people]),
+        ("sway", [p.gait.sway for p in people]),
+    ):
+        lo, hi = getattr(cfg, name)
+        assert lo <= min(values) and max(values) <= hi and np.std(values) > 0.2 * (hi - lo)
+    assert {p.walk.side_lean for p in people} == {cfg.lean}
 
 
 def test_population_without_index_draws_at_each_reset() -> None:
@@ -182,7 +197,7 @@ OVERRIDES = {
     "committed": {"clearance": "0.6", "insist_speed": "0.05"},
     "responsive": {"memory": "3.5"},
     "switcher": {"first": "left"},
-    "hesitant": {"jitter": "0.1"},
+    "gait": {"surge": "0.1"},
 }
 
 
@@ -191,7 +206,6 @@ def test_population_people_take_the_non_drawn_settings() -> None:
     people = [make_human(f"population:{k}", OVERRIDES) for k in range(20)]
     kinds = {p.participant.kind for p in people}
     assert kinds == {"responsive", "committed", "switcher"}
-    assert any(p.participant.hesitant for p in people)
     for person, before in zip(people, plain, strict=True):
         p = person.participant
         assert (p.walk.clearance, p.walk.insist_speed) == (0.6, 0.05)
@@ -200,13 +214,11 @@ def test_population_people_take_the_non_drawn_settings() -> None:
         if p.kind == "responsive":
             assert p.responsive.memory == 3.5 and p.responsive.walk.clearance == 0.6
             assert p.responsive.gain == before.responsive.gain
-            inner = person.person.inner if p.hesitant else person.person
-            assert inner.config.memory == 3.5  # the built person runs on it
+            assert person.person.config.memory == 3.5  # the built person runs on it
         if p.kind == "switcher":
             assert p.switcher.first == "left" and p.switcher.walk.clearance == 0.6
-        if p.hesitant:
-            assert p.gait.jitter == 0.1 and p.gait.step_time == before.gait.step_time
-            assert person.person.config.jitter == 0.1
+        assert p.gait.surge == 0.1 and p.gait.step_time == before.gait.step_time
+        assert person.head is not None and person.head.config == p.gait  # their helmet
     free = make_human("population", OVERRIDES)  # drawn anew at each reset: same settings
     from scenes.loader import load_scene
 
@@ -222,7 +234,11 @@ def test_population_people_take_the_non_drawn_settings() -> None:
         ("responsive", "gain", "population.gain"),
         ("responsive", "bias", "population.bias_sd"),
         ("switcher", "switch_distance", "population.switch"),
-        ("hesitant", "pause_time", "population.pause"),
+        ("committed", "look_ahead", "population.look_ahead"),
+        ("committed", "give_way", "population.give_way"),
+        ("committed", "side_lean", "population.lean"),
+        ("gait", "step_time", "population.step_time"),
+        ("gait", "sway", "population.sway"),
     ],
 )
 def test_population_refuses_overrides_of_drawn_traits(

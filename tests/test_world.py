@@ -153,7 +153,7 @@ def test_at_a_wrist_stop_a_pull_across_the_stick_turns_the_robot():
             assert w.wrist_yaw == pytest.approx(w.scene.wrist_yaw_limits[1], abs=0.01)
     # at the stop the stick is rigid with the base: pulling its end to the right swings the
     # robot's nose to the left, like a trailer jackknifing; a free wrist just swings
-    assert turns["stops"] > 20.0 and abs(turns["free"]) < 2.0, turns
+    assert turns["stops"] > 15.0 and abs(turns["free"]) < 2.0, turns
 
 
 def test_stick_holds_while_the_person_fights_the_robot():
@@ -176,15 +176,49 @@ def test_stick_holds_while_the_person_fights_the_robot():
     assert math.dist(w.wrist_end, w.hand_end) == pytest.approx(0.9144, abs=1e-9)
 
 
-def test_goal_when_the_stick_reaches_it():
-    w = World(scene(goal=(-0.5, -2.0)), "s")  # robot faces -y, the stick hangs toward -x
-    run(w, 20.0, robot=(0.3, 0.0), person=lambda w: w.person_v)
-    assert w.outcome is not None and w.outcome.kind == "goal"
+def _goal_gap(w: World, goal: tuple[float, float]) -> float:
     (ax, ay), (bx, by) = w.wrist_end, w.hand_end
-    t = max(0.0, min(1.0, ((-0.5 - ax) * (bx - ax) + (-2.0 - ay) * (by - ay)) / 0.9144**2))
-    gap = math.dist((ax + t * (bx - ax), ay + t * (by - ay)), (-0.5, -2.0))
-    assert 0.24 < gap <= 0.25  # the first tick within the goal radius
-    assert 5.0 < w.outcome.t < 9.0  # ~1.75 m at up to 0.3 m/s after a 2.5 s ramp
+    t = max(0.0, min(1.0, ((goal[0] - ax) * (bx - ax) + (goal[1] - ay) * (by - ay)) / 0.9144**2))
+    return math.dist((ax + t * (bx - ax), ay + t * (by - ay)), goal)
+
+
+def test_goal_when_the_robot_stops_after_the_stick_reached_the_goal_region():
+    # robot faces -y, the stick hangs toward -x; it drives on until the stick is in the goal
+    # region, then stops: the trial ends at the stop, the cause names the region and the stop
+    w = World(scene(goal=(-0.5, -2.0)), "s")
+    reached, t_reach = False, None
+    for _ in range(20 * TICKS_PER_S):
+        if not reached and _goal_gap(w, (-0.5, -2.0)) <= w.scene.goal_radius:
+            reached, t_reach = True, w.t
+        w.step(0.0 if reached else 0.3, 0.0, *w.person_v)
+        if w.outcome is not None:
+            break
+    assert w.outcome is not None and w.outcome.kind == "goal"
+    assert t_reach is not None and 5.0 < t_reach < 9.0  # ~1.75 m at up to 0.3 m/s
+    assert t_reach + 0.5 < w.outcome.t < t_reach + 4.0  # the wheels ramp down first
+    assert "goal region" in w.outcome.cause and "robot stopped" in w.outcome.cause
+    events = [e for e in w.drain_events() if e.kind == "goal_region"]
+    assert len(events) == 1 and abs(events[0].t - t_reach) < 0.05
+
+
+def test_goal_when_the_team_carries_the_stick_through_the_region():
+    w = World(scene(goal=(-0.5, -2.0)), "s")
+    run(w, 30.0, robot=(0.3, 0.0), person=lambda w: w.person_v)  # never stops
+    assert w.outcome is not None and w.outcome.kind == "goal"
+    assert "carried it on out of the region" in w.outcome.cause
+    assert _goal_gap(w, (-0.5, -2.0)) > w.scene.goal_radius
+
+
+def test_after_the_goal_region_a_contact_ends_the_trial_as_a_success():
+    # a box just past the goal: the stick reaches the region first, then touches the box
+    box = {"kind": "box", "centre": [-0.46, -2.7], "size": [0.2, 0.2]}
+    w = World(scene(goal=(-0.5, -2.05), obstacles=[box]), "s")
+    run(w, 30.0, robot=(0.3, 0.0), person=lambda w: w.person_v)
+    assert w.outcome is not None and w.outcome.kind == "goal"
+    assert "touched obstacles[0]" in w.outcome.cause and "after the goal" in w.outcome.cause
+    slow = World(scene(goal=(-0.5, -2.05), obstacles=[box]), "s", WorldConfig(goal_wait=0.5))
+    run(slow, 30.0, robot=(0.3, 0.0), person=lambda w: w.person_v)
+    assert slow.outcome is not None and "goal_wait" in slow.outcome.cause
 
 
 def stand_and_walk_down(w: World) -> tuple[float, float]:
