@@ -222,8 +222,9 @@ def test_a_study_bag_imports_as_its_trials_with_their_metrics(
         assert len(person.commands) == len(rec.t) - (rec.outcome is not None)
     first, second = (trial_metrics(load_recording(out / n)) for n in names)
     assert first["outcome"] == "aborted" and not first["success"]
-    # trial 2 reaches the goal when the stick's centre line is within 0.25 m of (0.5, -2.5)
-    stick_y_at_goal = -2.5 + 0.25  # the stick lies across x = 0.5 at y = base y + 0.0214
+    # trial 2 reaches the goal when the stick's centre line is within the lab's goal region,
+    # 0.40 m of (0.5, -2.5)
+    stick_y_at_goal = -2.5 + 0.40  # the stick lies across x = 0.5 at y = base y + 0.0214
     expected = (0.5 - (stick_y_at_goal - 0.0214)) / SPEED
     assert second["success"] and second["completion_time_s"] == pytest.approx(expected, abs=0.01)
 

@@ -61,7 +61,7 @@ def test_lab_matches_the_study() -> None:
     lab = load_scene("lab")
     ws = lab.workspace
     assert (ws.x_min, ws.x_max, ws.y_min, ws.y_max, ws.walls) == (-0.86, 1.92, -2.85, 2.71, False)
-    assert lab.goal == (0.5, -2.5) and lab.goal_radius == 0.25
+    assert lab.goal == (0.5, -2.5) and lab.goal_radius == 0.40  # the goal region
     assert lab.stick_length == 0.9144 and lab.stick_mass == 0.05
     np.testing.assert_allclose(lab.obstacle_centres(), [[0.5, 0.0]])
     assert lab.start_names == ("side", "behind", "front")

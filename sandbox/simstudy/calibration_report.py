@@ -1,0 +1,420 @@
+"""The calibration's report: paper vs simulated for each figure of Table 1 on the held-out seeds,
+with the spread over seeds and confidence intervals, the significance pattern of the paper's
+tests against the simulated one, VRNN as an out-of-sample prediction, the failures, and the
+budget (`report.md`, `table.md`, `calibration.png`, `check.json`).
+
+Intervals: the simulated figure is pooled over the held-out seeds' trials; its 95 % interval is
+a t interval (4 df for 5 seeds) over the seeds' own figures, each seed a study of 24 new
+participants. The paper's intervals are a Wilson interval for its success rate (72 trials) and
+mean ± 1.96 sd / sqrt(n) over its successful trials for time and acceleration.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sandbox.analysis.report import tests
+from sandbox.simstudy.calibration import (
+    PAPER_TRIALS,
+    PARAMETERS,
+    TARGETS,
+    TOL_ACCEL,
+    TOL_TIME,
+    Target,
+    condition_figures,
+)
+
+__all__ = ["seed_figures", "write_report"]
+
+T_975 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26}
+FIGURES = (("success", "Success rate (%)", 1), ("time", "Completion time (s)", 2))
+FIGURES += (("accel", "Acceleration (m/s²)", 2),)
+Rows = Sequence[Mapping[str, Any]]
+
+
+def _wilson(p: float, n: int) -> tuple[float, float]:
+    z = 1.96
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return 100.0 * (centre - half), 100.0 * (centre + half)
+
+
+def paper_interval(t: Target, name: str) -> tuple[float, float]:
+    """The paper's 95 % interval of one figure (module docstring)."""
+    if name == "success":
+        return _wilson(t.success / 100.0, PAPER_TRIALS)
+    n_ok = max(1, round(PAPER_TRIALS * t.success / 100.0))
+    mean, sd = (t.time, t.time_sd) if name == "time" else (t.accel, t.accel_sd)
+    half = 1.96 * sd / math.sqrt(n_ok)
+    return mean - half, mean + half
+
+
+def seed_figures(rows: Rows, robot: str, seeds: Sequence[int]) -> list[dict[str, float]]:
+    """`condition_figures` of `robot` per study seed."""
+    return [condition_figures([r for r in rows if r["study_seed"] == s], robot) for s in seeds]
+
+
+def sim_summary(rows: Rows, robot: str, seeds: Sequence[int]) -> dict[str, Any]:
+    """Pooled figures, per-seed figures, their range and 95 % t interval, and sds over trials."""
+    pooled = condition_figures(rows, robot)
+    per = seed_figures(rows, robot, seeds)
+    out: dict[str, Any] = {"pooled": pooled, "per_seed": per}
+    for name, _, _ in FIGURES:
+        v = np.array([f[name] for f in per], dtype=float)
+        v = v[np.isfinite(v)]
+        if v.size > 1:
+            half = T_975.get(v.size - 1, 1.96) * float(v.std(ddof=1)) / math.sqrt(v.size)
+            lo, hi = max(0.0, float(v.mean() - half)), float(v.mean() + half)
+            if name == "success":  # a share lies in [0, 100] %
+                hi = min(100.0, hi)
+            out[name] = {"min": float(v.min()), "max": float(v.max()), "ci": [lo, hi]}
+        else:
+            out[name] = {"min": math.nan, "max": math.nan, "ci": [math.nan, math.nan]}
+    ok = [r for r in rows if r["robot"] == robot and r["success"]]
+    for name, key in (("time_sd", "completion_time_s"), ("accel_sd", "accel_mps2")):
+        v = np.array([r[key] for r in ok], dtype=float)
+        v = v[np.isfinite(v)]
+        out[name] = float(v.std(ddof=1)) if v.size > 1 else math.nan
+    return out
+
+
+def within(t: Target, name: str, value: float) -> bool | None:
+    """Whether a simulated figure meets the acceptance tolerance (None: no tolerance)."""
+    if not t.fitted or not math.isfinite(value):
+        return None if not t.fitted else False
+    target, tol = {
+        "success": (t.success, t.tol_success),
+        "time": (t.time, TOL_TIME),
+        "accel": (t.accel, TOL_ACCEL),
+    }[name]
+    return abs(value - target) <= tol
+
+
+def table_md(summaries: Mapping[str, Mapping[str, Any]], robots: Sequence[str]) -> list[str]:
+    """The Table-1 comparison as markdown lines."""
+    targets = [t for t in TARGETS if t.robot in robots]
+    head = "| Figure | " + " | ".join(f"{t.label} paper | {t.label} simulated" for t in targets)
+    lines = [head + " |", "|---" * (1 + 2 * len(targets)) + "|"]
+    for name, title, digits in FIGURES:
+        cells = []
+        for t in targets:
+            s = summaries[t.robot]
+            paper = {"success": t.success, "time": t.time, "accel": t.accel}[name]
+            lo, hi = paper_interval(t, name)
+            v, spread = s["pooled"][name], s[name]
+            ok = within(t, name, v)
+            mark = "" if ok is None else (" ✓" if ok else " ✗")
+            cells.append(f"{paper:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]")
+            cells.append(
+                f"**{v:.{digits}f}**{mark} (seeds {spread['min']:.{digits}f}–"
+                f"{spread['max']:.{digits}f}; 95 % CI {spread['ci'][0]:.{digits}f}–"
+                f"{spread['ci'][1]:.{digits}f})"
+            )
+        lines.append(f"| {title} | " + " | ".join(cells) + " |")
+    for name, title in (
+        ("time_sd", "sd of completion time (s)"),
+        ("accel_sd", "sd of acceleration (m/s²)"),
+    ):
+        cells = []
+        for t in targets:
+            paper = t.time_sd if name == "time_sd" else t.accel_sd
+            cells += [f"{paper:.2f}", f"{summaries[t.robot][name]:.2f}"]
+        lines.append(f"| {title} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def significance(rows: Rows, robots: Sequence[str], seeds: Sequence[int], n: int) -> dict[str, Any]:
+    """Per held-out seed, the study's tests (`sandbox.analysis.report.tests`): Friedman p and
+    the pairwise Holm p of success, completion time and acceleration."""
+    out: dict[str, Any] = {}
+    for s in seeds:
+        mine = [dict(r) for r in rows if r["study_seed"] == s]
+        t = tests(mine, list(robots), n)  # type: ignore[arg-type]
+        out[str(s)] = {
+            key: {
+                "friedman": t[key]["friedman"]["p"],
+                **{f"{p['a']} − {p['b']}": p["p_holm"] for p in t[key]["pairwise"]},
+                **{f"d {p['a']} − {p['b']}": p["mean_diff"] for p in t[key]["pairwise"]},
+            }
+            for key in ("success", "completion_time_s", "accel_mps2")
+        }
+    return out
+
+
+def _p(p: Any) -> str:
+    if p is None or not isinstance(p, float) or not math.isfinite(p):
+        return "–"
+    return "< 0.001" if p < 0.001 else f"{p:.3f}"
+
+
+def significance_md(sig: Mapping[str, Any], robots: Sequence[str]) -> list[str]:
+    """The significance pattern per seed, beside the paper's."""
+    pairs = ["IC-MPC − Vanilla-MPC"] + (["IC-MPC − VRNN"] if "vrnn" in robots else [])
+    lines = [
+        "| Test | Paper | " + " | ".join(f"seed {s}" for s in sig) + " | p < 0.05 |",
+        "|---" * (3 + len(sig)) + "|",
+    ]
+    paper = {
+        ("success", "IC-MPC − Vanilla-MPC"): "no test; IC-MPC higher (98.6 vs 88.9 %)",
+        ("completion_time_s", "IC-MPC − Vanilla-MPC"): "p = 0.17 (no difference)",
+        ("completion_time_s", "IC-MPC − VRNN"): "p < 0.001 (IC-MPC slower)",
+        ("completion_time_s", "friedman"): "χ²(2) = 20.61, p < 0.001",
+        ("accel_mps2", "friedman"): "χ²(2) = 3.73, p = 0.15 (no effect)",
+        ("accel_mps2", "IC-MPC − Vanilla-MPC"): "not reported (no effect)",
+        ("success", "IC-MPC − VRNN"): "no test; IC-MPC higher (98.6 vs 51.4 %)",
+        ("accel_mps2", "IC-MPC − VRNN"): "not reported (no effect)",
+    }
+    names = {
+        "success": "Success",
+        "completion_time_s": "Completion time",
+        "accel_mps2": "Acceleration",
+    }
+    for key in ("success", "completion_time_s", "accel_mps2"):
+        for test in (["friedman"] if len(robots) > 2 else []) + pairs:
+            cells, signif = [], 0
+            for s in sig:
+                p = sig[s][key].get(test)
+                d = sig[s][key].get(f"d {test}")
+                sign = "" if d is None or test == "friedman" else (" (+)" if d > 0 else " (−)")
+                cells.append(_p(p) + (sign if isinstance(p, float) and p < 0.05 else ""))
+                signif += int(isinstance(p, float) and p < 0.05)
+            label = "Friedman" if test == "friedman" else test
+            lines.append(
+                f"| {names[key]}: {label} | {paper.get((key, test), '–')} | "
+                + " | ".join(cells)
+                + f" | {signif} of {len(sig)} |"
+            )
+    return lines
+
+
+def failures_md(rows: Rows, robots: Sequence[str]) -> list[str]:
+    """Failures by condition, start and outcome; passing sides of the successes."""
+    lines = [
+        "| Condition | Start | Successes | Failures (outcome: count) | Sides of the successes |"
+    ]
+    lines.append("|---|---|---|---|---|")
+    for robot in robots:
+        for start in sorted({r["start"] for r in rows}, key=["side", "behind", "front"].index):
+            mine = [r for r in rows if r["robot"] == robot and r["start"] == start]
+            bad = Counter(r["outcome"] for r in mine if not r["success"])
+            sides = Counter(r["side"] or "none" for r in mine if r["success"])
+            lines.append(
+                f"| {_label(robot)} | {start} | {sum(r['success'] for r in mine)}/{len(mine)} | "
+                + (", ".join(f"{k}: {v}" for k, v in bad.most_common()) or "–")
+                + " | "
+                + ", ".join(f"{k}: {v}" for k, v in sides.most_common())
+                + " |"
+            )
+    return lines
+
+
+def _label(robot: str) -> str:
+    return next((t.label for t in TARGETS if t.robot == robot), robot)
+
+
+def figure(path: Path, summaries: Mapping[str, Mapping[str, Any]], robots: Sequence[str]) -> None:
+    """calibration.png: per figure, the paper's value and interval beside the simulated one."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    targets = [t for t in TARGETS if t.robot in robots]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    for ax, (name, title, _) in zip(axes, FIGURES, strict=True):
+        for i, t in enumerate(targets):
+            paper = {"success": t.success, "time": t.time, "accel": t.accel}[name]
+            lo, hi = paper_interval(t, name)
+            ax.errorbar(
+                i - 0.15,
+                paper,
+                yerr=[[paper - lo], [hi - paper]],
+                fmt="s",
+                color="black",
+                capsize=4,
+                label="paper" if i == 0 else None,
+            )
+            s = summaries[t.robot]
+            v, ci = s["pooled"][name], s[name]["ci"]
+            color = "tab:blue" if t.fitted else "tab:orange"
+            if all(math.isfinite(x) for x in ci):
+                ax.errorbar(
+                    i + 0.15,
+                    v,
+                    yerr=[[v - ci[0]], [ci[1] - v]],
+                    fmt="o",
+                    color=color,
+                    capsize=4,
+                    label=("simulated (fitted)" if t.fitted else "simulated (predicted)")
+                    if i in (0, 2)
+                    else None,
+                )
+            seeds = [f[name] for f in s["per_seed"]]
+            ax.scatter([i + 0.3] * len(seeds), seeds, s=10, color=color, alpha=0.6)
+        ax.set_xticks(range(len(targets)), [t.label for t in targets])
+        ax.set_title(title)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8, loc="lower left")
+    fig.suptitle(
+        "Paper (95 % interval) vs simulated (held-out seeds: pooled, 95 % t interval, each seed)"
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(
+    out: Path,
+    best: Mapping[str, float],
+    evaluations: Sequence[Mapping[str, Any]],
+    budget: Sequence[Mapping[str, Any]],
+    rows: Rows,
+    seeds: Sequence[int],
+    participants: int,
+) -> None:
+    """report.md, table.md, calibration.png and check.json in `out`."""
+    robots = [t.robot for t in TARGETS if any(r["robot"] == t.robot for r in rows)]
+    summaries = {r: sim_summary(rows, r, seeds) for r in robots}
+    sig = significance(rows, robots, seeds, participants)
+    table = table_md(summaries, robots)
+    (out / "table.md").write_text("\n".join(table) + "\n", encoding="utf-8")
+    figure(out / "calibration.png", summaries, robots)
+    doc = {"best": dict(best), "summaries": summaries, "significance": sig, "budget": list(budget)}
+    (out / "check.json").write_text(
+        json.dumps(doc, indent=1, default=float) + "\n", encoding="utf-8"
+    )
+    lines = _report_lines(best, evaluations, budget, rows, seeds, participants, robots, summaries)
+    lines += ["", "## The significance pattern", ""] + significance_md(sig, robots)
+    lines += ["", "## Failures and passing sides (held-out seeds)", ""] + failures_md(rows, robots)
+    lines += ["", "## Where the model of people still fails", ""] + gaps(
+        summaries, sig, rows, robots
+    )
+    (out / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def _report_lines(
+    best: Mapping[str, float],
+    evaluations: Sequence[Mapping[str, Any]],
+    budget: Sequence[Mapping[str, Any]],
+    rows: Rows,
+    seeds: Sequence[int],
+    participants: int,
+    robots: Sequence[str],
+    summaries: Mapping[str, Any],
+) -> list[str]:
+    trials = sum(int(b["trials"]) for b in budget)
+    wall = sum(float(b["wall_s"]) for b in budget)
+    fitted = [t.label for t in TARGETS if t.fitted]
+    setting = {p.name: p.setting(best[p.name]) for p in PARAMETERS if p.name in best}
+    lines = [
+        "# Calibration of the simulated population",
+        "",
+        "Fitted: the six figures of "
+        + " and ".join(fitted)
+        + " (success, completion time, acceleration; `sandbox/simstudy/calibration.py` holds "
+        "the targets and the loss). Predicted, never fitted: VRNN's three figures, every "
+        "standard deviation, the significance pattern, the passing sides and failure kinds.",
+        "",
+        f"Held-out check: study seeds {', '.join(map(str, seeds))} (never seen by the fit), "
+        f"{participants} participants each, {len(rows)} trials. Best population: "
+        + ", ".join(f"`population.{k}` = {v}" for k, v in setting.items())
+        + ".",
+        "",
+        f"Budget: {trials} trials in {wall / 60:.0f} min of wall time ({len(evaluations)} "
+        "candidate evaluations): "
+        + "; ".join(
+            f"pass {b['pass']}{' ' + b['parameter'] if b['parameter'] else ''}: "
+            f"{b['trials']} trials, {b['wall_s']:.0f} s"
+            for b in budget
+        )
+        + ".",
+        "",
+        "## Table 1: paper vs simulated",
+        "",
+        "Paper: value [95 % interval]. Simulated: pooled over the held-out seeds (✓ / ✗: within / "
+        "outside the acceptance tolerance: 5 points of success for IC-MPC, 7 for Vanilla-MPC, "
+        "2.5 s, 0.12 m/s²), the range over seeds and the 95 % t interval over them.",
+        "",
+        *table_md(summaries, robots),
+        "",
+        "![calibration](calibration.png)",
+        "",
+        "## The search",
+        "",
+        "| Pass | Participants | Seeds | " + " | ".join(p.name for p in PARAMETERS) + " | Loss |",
+        "|---" * (4 + len(PARAMETERS)) + "|",
+    ]
+    for e in evaluations:
+        pass_no = e.get("pass", "–")
+        vals = " | ".join(f"{e['values'][p.name]:g}" for p in PARAMETERS)
+        lines.append(
+            f"| {pass_no} | {e['participants']} | {','.join(map(str, e['seeds']))} | {vals} | "
+            f"{e['loss']:.2f} |"
+        )
+    return lines
+
+
+def gaps(
+    summaries: Mapping[str, Any], sig: Mapping[str, Any], rows: Rows, robots: Sequence[str]
+) -> list[str]:
+    """The figures outside their tolerance and the patterns that differ, said plainly."""
+    out = []
+    for t in TARGETS:
+        if t.robot not in summaries:
+            continue
+        s = summaries[t.robot]["pooled"]
+        for name, title, digits in FIGURES:
+            paper = {"success": t.success, "time": t.time, "accel": t.accel}[name]
+            ok = within(t, name, s[name])
+            if ok is False:
+                out.append(
+                    f"* {t.label}: {title.lower()} {s[name]:.{digits}f} against the paper's "
+                    f"{paper:.{digits}f}, outside the tolerance."
+                )
+            elif ok is None and math.isfinite(s[name]):
+                lo, hi = paper_interval(t, name)
+                where = "inside" if lo <= s[name] <= hi else "outside"
+                out.append(
+                    f"* {t.label} (predicted): {title.lower()} {s[name]:.{digits}f} against "
+                    f"the paper's {paper:.{digits}f}, {where} its 95 % interval."
+                )
+    for t in TARGETS:
+        if t.robot in summaries:
+            s = summaries[t.robot]
+            for name, paper in (("time_sd", t.time_sd), ("accel_sd", t.accel_sd)):
+                if math.isfinite(s[name]) and not 0.5 * paper <= s[name] <= 2.0 * paper:
+                    out.append(
+                        f"* {t.label}: the spread over trials ({name}) is {s[name]:.2f} "
+                        f"against the paper's {paper:.2f} (more than a factor of 2 off)."
+                    )
+    n = len(sig)
+    for key, title, paper_sig in (
+        ("completion_time_s", "completion time", False),
+        ("accel_mps2", "acceleration", False),
+    ):
+        k = sum(
+            1
+            for s in sig.values()
+            if isinstance(s[key].get("IC-MPC − Vanilla-MPC"), float)
+            and s[key]["IC-MPC − Vanilla-MPC"] < 0.05
+        )
+        if k > n // 2 and not paper_sig:
+            out.append(
+                f"* IC-MPC vs Vanilla-MPC differ significantly in {title} at {k} of {n} seeds; "
+                "the paper found no difference."
+            )
+    ic_sides = Counter(r["side"] for r in rows if r["robot"] == "icmpc" and r["success"])
+    total = sum(ic_sides.values())
+    if total and max(ic_sides.get("left", 0), ic_sides.get("right", 0)) > 0.7 * total:
+        out.append(
+            f"* IC-MPC's passes are {ic_sides.get('left', 0)} left to {ic_sides.get('right', 0)} "
+            'right; the paper saw "an almost uniform split between right and left".'
+        )
+    return out or ["* Every fitted figure is within its tolerance and no pattern differs."]
