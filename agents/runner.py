@@ -175,6 +175,10 @@ class EpisodeRunner:
         self.plan_ms = []
         self.faults = {}
         self._wall0 = time.perf_counter()
+        # what the person turned out to be at reset (a participant drawn then): their helmet
+        head = self._info.get("human_head")
+        if head is not None and isinstance(self.meta.get("human"), dict):
+            self.meta["human"]["head"] = head
         if self.recorder is not None:
             self.recorder.open(self.meta)
 

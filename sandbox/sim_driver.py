@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.config import to_dict
 from agents.protocols import HumanInput
 from agents.types import Event, HumanCommand, Observation, RobotCommand
 from sandbox.world import World, WorldConfig
@@ -85,6 +86,8 @@ class SimDriver:
             "events": [],
             "outcome": None,
             "human_cmd": HumanCommand(),
+            # the helmet's settings, as drawn at the person's reset (recorded in meta.json)
+            "human_head": None if self.head is None else to_dict(self.head.config),
         }
         return self._obs, info
 

@@ -44,10 +44,7 @@ class WorldConfig:
     person_mass: float = 70.0  # kg
     person_max_speed: float = 1.2  # m/s, commands are clipped to this walking speed
     person_max_force: float = 120.0  # N, a firm pull on a carried object (> the robot's grip)
-    # s, time constant of the person's velocity tracking: a damper of person_mass / this, so
-    # 0.3 s yields to a 30 N push at about 0.13 m/s (a person carrying gives way to a partner's
-    # push; 0.12 s made them a post the robot could not turn a stick at its wrist stop against)
-    person_response_time: float = 0.3
+    person_response_time: float = 0.12  # s, time constant of the person's velocity tracking
     person_turn_rate: float = 4.0  # rad/s, how fast the heading turns to the walking direction
     grasp_max_force: float = 200.0  # N, most a grasp (wrist or hand) holds before it slips
     drop_stretch: float = 0.05  # m, a grasp stretched further has dropped the stick

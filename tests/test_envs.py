@@ -108,11 +108,14 @@ def test_robot_env_driven_by_icmpc_gives_the_ticks_of_rollout() -> None:
 
 
 def test_person_env_driven_by_a_simulated_person_gives_the_ticks_of_rollout() -> None:
-    # a speed limit of 1 m/s makes the action's scaling (velocity / person_max_speed) exact
+    # a speed limit of 1 m/s makes the action's scaling (velocity / person_max_speed) exact;
+    # the environment's person is the agent's action, with no helmet of their own, so the
+    # rollout's person walks without one too (gait.enabled = false)
     world = {"person_max_speed": 1.0}
     seed = 3
     spec = TrialSpec(robot="vanilla", human="responsive", start="front", seed=seed, out=None)
-    expected = _rollout_rows(spec.but(max_time=5.0, overrides={"world": world}))
+    overrides = {"world": world, "gait": {"enabled": False}}
+    expected = _rollout_rows(spec.but(max_time=5.0, overrides=overrides))
     config = {"robot": "vanilla", "start": "front", "max_time": 5.0, "world": world}
     env = gym.make("cotransport/LabPerson-v0", config={**config, "ticks_per_step": 1})
     person = make_human("responsive")

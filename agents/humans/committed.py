@@ -33,11 +33,11 @@ reads; it does not drag the robot.
 Who leads the stick over. While the robot's end is behind an obstacle not yet passed and not yet
 clear of it on their side, and the stick runs across the obstacle-goal axis (more across than
 along it: the two abreast), the person does not walk on toward the goal, which would carry the
-stick into the obstacle: they step across toward their side and tug the robot's end over
-(`insist_speed`: a pull the robot feels, short of overpowering its wheels' grip), and their
-velocity shows where they are going. Side by side with the robot on the other side, this is
-how a person who has made up their mind asks the team their way; a robot that keeps on past
-the obstacle on the other side is followed after `give_way` s (`agents.humans.foresight`).
+stick into the obstacle: they step across toward their side and pull the robot's end over
+(`insist_speed`, a firm pull), and their velocity shows where they are going. Side by side
+with the robot on the other side, this is how a person who has made up their mind asks the
+team their way; a robot that keeps on past the obstacle on the other side is followed after
+`give_way` s (`agents.humans.foresight`).
 In single file (the stick along the axis) the end behind follows the one ahead round the
 obstacle, so they walk on. At a wrist yaw stop the stick is rigid with
 the base and a step across it would shove the robot round: there they keep the robot's pace

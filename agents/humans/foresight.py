@@ -27,7 +27,8 @@ obstacle on one side watches where the robot will pass it: the robot's body cann
 it, so they watch its base, its position across the obstacle-goal axis carried on at its
 current lateral velocity until it draws level with the obstacle. While the base, within
 `GIVE_WAY_RANGE` of the obstacle and coming toward it, is headed past it on the other side (by
-more than `GIVE_WAY_SIDE` off the axis), the person insists (they keep pulling their way, see
+more than `GIVE_WAY_SIDE` off the axis) and is not moving over toward their side (at
+`GIVING` or more), the person insists (they keep pulling their way, see
 `agents.humans.committed`); after `give_way` s of that in all they take the robot's side, once
 per obstacle. A robot that reads them (IC-MPC) usually turns their
 way first; one that does not (Vanilla-MPC: "a bad teammate that only does what they think is
@@ -53,6 +54,7 @@ SAMPLES = 4  # instants of the look-ahead at which the stick is checked
 SWINGS = (0.3, -0.3, 0.6, -0.6)  # m/s, swings of their end round the wrist they consider
 GIVE_WAY_RANGE = 2.0  # m, along the axis: closer than this a robot's way past counts
 GIVE_WAY_SIDE = 0.05  # m, the base headed this far off the axis is taking that side
+GIVING = 0.02  # m/s, a base moving over toward the person's side this fast is giving way
 MIN_APPROACH = 0.05  # m/s, slower than this toward the obstacle the robot is not coming on
 OTHER = {"left": "right", "right": "left"}
 
@@ -187,10 +189,10 @@ class GiveWay:
                 continue
             left_x, left_y = -p.dy, p.dx  # the LEFT normal of the axis, whatever p's side
             lateral = (wx - p.cx) * left_x + (wy - p.cy) * left_y
+            v_lat = wvx * left_x + wvy * left_y
             if approach > MIN_APPROACH:
-                drift = (wvx * left_x + wvy * left_y) * min(behind / approach, 3.0)
-                lateral += drift
-            if approach > MIN_APPROACH and -s * lateral > GIVE_WAY_SIDE:
+                lateral += v_lat * min(behind / approach, 3.0)
+            if approach > MIN_APPROACH and -s * lateral > GIVE_WAY_SIDE and s * v_lat < GIVING:
                 self.conflict += dt
                 if self.conflict >= self.patience:
                     self._done.add(i)

@@ -12,9 +12,13 @@ places the helmet over it as a head that walks:
   hands will be at its end, so the person then waits for the hands to draw ahead again. With the
   hands as slow as the Stretch (0.3 m/s at most) this is the study's observation that people
   "consistently alternate between taking a step and pausing to wait for the robot" (paper,
-  Discussion). Once the hands cover more than half a `step_length` per `step_time` the steps
-  chain without a pause, at first barely moving at each foot contact, and from a whole
-  `step_length` per `step_time` on as continuous walking.
+  Discussion). Between steps the feet stand but the trunk does not: it leans on after the
+  hands on the stick, the head keeping `follow` of their velocity (the body sways over its
+  standing feet as an inverted pendulum, the "ankle strategy"; how much of the hands' motion
+  the head keeps in a pause is not measured anywhere we know of: `follow` is a modelling
+  assumption, fitted by bench/calibrate.py). Once the hands cover more than half a
+  `step_length` per `step_time` the steps chain without a pause, at first barely moving at
+  each foot contact, and from a whole `step_length` per `step_time` on as continuous walking.
 * Fore-aft. Within a step the head's velocity follows a smooth bell between its velocities at
   the step's ends: from and to standstill around a pause, and, when steps chain, dipping to
   (1 - `surge`) of the mean at each foot contact and rising to (1 + `surge`) between, the
@@ -70,6 +74,8 @@ class GaitConfig:
             into continuous walking, m.
         sway: lateral excursion of the head each side of the line of travel, m.
         surge: fore-aft speed fluctuation within chained steps, a fraction of the mean speed.
+        follow: the share of the hands' velocity the head keeps between steps, the trunk
+            leaning over the standing feet (0: it stands still).
     """
 
     enabled: bool = True
@@ -77,6 +83,7 @@ class GaitConfig:
     step_length: float = 0.35  # m
     sway: float = 0.03  # m
     surge: float = 0.15  # fraction
+    follow: float = 0.5  # fraction
 
     def __post_init__(self) -> None:
         for name in ("step_time", "step_length"):
@@ -85,8 +92,11 @@ class GaitConfig:
                 raise ValueError(f"{name}: expected a positive number, got {value}")
         if not (self.sway >= 0 and math.isfinite(self.sway)):
             raise ValueError(f"sway: expected a number >= 0 (m), got {self.sway}")
-        if not 0.0 <= self.surge < 1.0:
-            raise ValueError(f"surge: expected a fraction in [0, 1), got {self.surge}")
+        for name in ("surge", "follow"):
+            if not 0.0 <= getattr(self, name) < 1.0:
+                raise ValueError(
+                    f"{name}: expected a fraction in [0, 1), got {getattr(self, name)}"
+                )
 
 
 class HeadMotion:
@@ -105,6 +115,7 @@ class HeadMotion:
         self._u = (0.0, 0.0)  # m/s, its velocity
         self._o = (0.0, 0.0)  # m, the sway offset
         self._side = 1.0  # the side the next step sways to (+1: left of travel)
+        self._chain = False  # the step in progress runs on into the next, no pause
         # the step in progress: start time, start position, start and end velocity, the bell's
         # amplitude (vector), start and end sway offsets, duration
         self._t0 = 0.0
@@ -118,7 +129,7 @@ class HeadMotion:
     def reset(self) -> None:
         """Forget the last trial: the head stands over the body at the next `update`."""
         self._t, self.steps, self.stepping = None, 0, False
-        self._u, self._o, self._side = (0.0, 0.0), (0.0, 0.0), 1.0
+        self._u, self._o, self._side, self._chain = (0.0, 0.0), (0.0, 0.0), 1.0, False
 
     def update(
         self, t: float, x: float, y: float, vx: float, vy: float
@@ -130,34 +141,38 @@ class HeadMotion:
             return x, y, vx, vy
         if self._t is None:
             self._t, self._p = t, (x, y)
-        self._t = t
+        dt, self._t = t - self._t, t
         if self.stepping and t - self._t0 >= cfg.step_time - 1e-9:
             self._end_step()
         if not self.stepping:
             T, half = cfg.step_time, 0.5 * cfg.step_length
             ex, ey = x - self._p[0], y - self._p[1]
-            chained = self._u != (0.0, 0.0)
+            chained = self._chain  # the last step ran on into this one
             if chained or math.hypot(ex + 0.5 * T * vx, ey + 0.5 * T * vy) >= half:
-                self._start_step(t, ex + T * vx, ey + T * vy, math.hypot(vx, vy))
-        if not self.stepping:
-            return self._p[0] + self._o[0], self._p[1] + self._o[1], 0.0, 0.0
+                self._start_step(t, ex + T * vx, ey + T * vy, vx, vy)
+        if not self.stepping:  # between steps: the trunk leans on with the hands
+            k = cfg.follow
+            self._p = (self._p[0] + k * vx * dt, self._p[1] + k * vy * dt)
+            self._u = (k * vx, k * vy)
+            return self._p[0] + self._o[0], self._p[1] + self._o[1], k * vx, k * vy
         return self._during_step(t - self._t0)
 
-    def _start_step(self, t: float, dx: float, dy: float, speed: float) -> None:
-        """Begin a step of displacement (dx, dy) m; the hands move at `speed` m/s."""
+    def _start_step(self, t: float, dx: float, dy: float, vx: float, vy: float) -> None:
+        """Begin a step of displacement (dx, dy) m; the hands move at (vx, vy) m/s."""
         cfg = self.config
         T = cfg.step_time
         n = math.hypot(dx, dy)
         if n < 1e-9:
-            self._u = (0.0, 0.0)
+            self._u, self._chain = (cfg.follow * vx, cfg.follow * vy), False
             return
         ux, uy = dx / n, dy / n
         # how far the steps chain: 0 (a pause after this step) while the hands cover at most
         # half a step length per step, 1 (continuous walking) from a whole step length on
-        chain = min(1.0, max(0.0, 2.0 * speed * T / cfg.step_length - 1.0))
-        end = chain * (1.0 - cfg.surge) * n / T
+        chain = min(1.0, max(0.0, 2.0 * math.hypot(vx, vy) * T / cfg.step_length - 1.0))
+        end, lean = chain * (1.0 - cfg.surge) * n / T, (1.0 - chain) * cfg.follow
         self._t0, self._p0, self._v0 = t, self._p, self._u
-        self._v1 = (end * ux, end * uy)
+        self._v1 = (end * ux + lean * vx, end * uy + lean * vy)
+        self._chain = chain > 0.0
         self._k = (
             dx / T - 0.5 * (self._v0[0] + self._v1[0]),
             dy / T - 0.5 * (self._v0[1] + self._v1[1]),

@@ -66,8 +66,8 @@ class PopulationConfig:
         give_way: how long a robot that will not give way keeps on before they take its side,
         s (committed.give_way). lean: log-odds of LEFT per metre their end starts left of the
         obstacle-goal axis, everyone's (committed.side_lean).
-        step_time, step_length, sway: the helmet's steps (s, m) and lateral sway (m each
-        side), `agents.humans.gait`.
+        step_time, step_length, sway, follow: the helmet's steps (s, m), lateral sway (m each
+        side) and the share of the hands' velocity it keeps between steps, `agents.humans.gait`.
     """
 
     seed: int = 0
@@ -86,6 +86,7 @@ class PopulationConfig:
     step_time: Range = (0.7, 1.0)  # s
     step_length: Range = (0.3, 0.45)  # m
     sway: Range = (0.02, 0.035)  # m
+    follow: Range = (0.3, 0.7)  # fraction
 
     def __post_init__(self) -> None:
         shares = (self.p_committed, self.p_switcher)
@@ -114,6 +115,7 @@ RANGES = (
     "step_time",
     "step_length",
     "sway",
+    "follow",
 )
 
 
@@ -141,7 +143,8 @@ Each simulated participant is drawn once from the study seed and their index
   {_r(cfg.give_way)} s (it will not give way);
 * walking: preferred speed {_r(cfg.speed)} m/s, acceleration limit {_r(cfg.accel)} m/s²;
 * the helmet, which motion capture tracks: steps of {_r(cfg.step_time)} s, and of up to
-  {_r(cfg.step_length)} m with a pause between them while the robot is slow, swaying
+  {_r(cfg.step_length)} m with a pause between them while the robot is slow (the trunk
+  leaning on with {_r(cfg.follow)} of the hands' velocity), swaying
   {_r(tuple(100 * x for x in cfg.sway))} cm to each side (`agents/humans/gait.py`).
 
 Why this mix: IC-MPC is built for a partner who reads its motion (the responsive majority), but
@@ -201,6 +204,7 @@ DRAWN: dict[str, dict[str, str]] = {
         "step_time": "population.step_time",
         "step_length": "population.step_length",
         "sway": "population.sway",
+        "follow": "population.follow",
     },
 }
 
@@ -280,6 +284,7 @@ def draw(
         step_time=_u(rng, cfg.step_time),
         step_length=_u(rng, cfg.step_length),
         sway=_u(rng, cfg.sway),
+        follow=_u(rng, cfg.follow),
     )
     walk = replace(
         b.committed,

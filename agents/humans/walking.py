@@ -37,16 +37,18 @@ class CommittedConfig:
             than the robot's end the person walks away from it along the stick, m/s (a pull of
             about m * pull_speed / tau: 0.05 m/s is about 30 N for 70 kg and tau = 0.12 s).
         insist_speed: while they lead the robot's end over to their side, how much faster than
-            it they walk away from it along the stick, m/s (0.1 m/s is a firm tug of about
-            60 N, below the robot's 100 N grip: they do not haul a robot through a 0.05 kg
-            stick held by a free wrist, whose end-effector the study kept from "excessive
-            torque"; 0.3 m/s asks for all of `WorldConfig.person_max_force` and drags it).
+            it they walk away from it along the stick, m/s (0.3 m/s asks for about 175 N, so
+            they pull with all of `WorldConfig.person_max_force`, which beats the robot's
+            grip: the paper's quasistatic model has both agents move the object); they keep it
+            up until they give way (`give_way`).
         look_ahead: how far ahead they foresee the stick's sweep to keep it and their body
             off obstacles (`agents.humans.foresight.guard_stick`), s; 0 never looks.
         stick_margin: the room they keep between the stick (or their body) and an obstacle
             over that look-ahead, m.
         give_way: how long a robot headed past an obstacle on the other side may keep on
-            before they take its side (`agents.humans.foresight.GiveWay`), s; inf never.
+            before they take its side (`agents.humans.foresight.GiveWay`), s; inf (the
+            default: `committed:left` keeps its side whatever the robot does) never; the
+            study population draws it (`population.give_way`).
         side_lean: how much they lean to the side their end starts on, log-odds of LEFT per
             metre of its offset from the obstacle-goal axis (`agents.humans.foresight.side_lean`);
             0 weighs the sides evenly.
@@ -62,10 +64,10 @@ class CommittedConfig:
     stick_clearance: float = 0.3  # m
     personal_space: float = 0.1  # m
     pull_speed: float = 0.05  # m/s
-    insist_speed: float = 0.1  # m/s
+    insist_speed: float = 0.3  # m/s
     look_ahead: float = 1.5  # s
     stick_margin: float = 0.05  # m
-    give_way: float = 2.0  # s
+    give_way: float = math.inf  # s
     side_lean: float = 0.0  # 1/m (log-odds per metre)
 
     def __post_init__(self) -> None:

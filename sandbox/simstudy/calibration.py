@@ -20,9 +20,10 @@ population that meets all six has L <= 6 and no one figure can hide behind the o
 figure that cannot be computed (no trial, or no successful one) counts as missed by 3 scales.
 
 The search space (`PARAMETERS`) is a handful of the population's traits that the gap calls for:
-the helmet's step time (the acceleration), how far ahead people look and how long they wait
-before taking a stubborn robot's side (Vanilla-MPC's successes), and the lean to their nearer
-side. Ranges keep their width and move their centre.
+the helmet's step time and how much of the hands' motion it keeps between steps (the
+acceleration, and what the robot's inference sees), how far ahead people look and how long
+they wait before taking a stubborn robot's side (Vanilla-MPC's successes), and the lean to
+their nearer side. Ranges keep their width and move their centre.
 """
 
 from __future__ import annotations
@@ -109,7 +110,8 @@ class Parameter:
 
 MIN_LOW = 0.1  # the least the low end of a searched range may be (s or m)
 PARAMETERS = (
-    Parameter("step_time", "population.step_time", 0.3, (0.95, 1.1, 1.25), 0.075),
+    Parameter("step_time", "population.step_time", 0.3, (0.75, 0.9, 1.05), 0.075),
+    Parameter("follow", "population.follow", 0.4, (0.3, 0.45, 0.6), 0.075),
     Parameter("look_ahead", "population.look_ahead", 1.0, (1.0, 1.5, 2.0), 0.25),
     Parameter("give_way", "population.give_way", 2.0, (1.5, 2.5, 3.5), 0.5),
     Parameter("lean", "population.lean", 0.0, (1.5, 3.0, 4.5), 0.75),
