@@ -18,6 +18,11 @@ compare on common random numbers). Two passes, cheap first:
 The best population of pass 2 is then run on study seeds 10-14, which the fit never saw (24
 participants each, IC-MPC, Vanilla-MPC and, when its checkpoint is found, VRNN as the
 out-of-sample prediction), and `report.md` and `calibration.png` are written from those trials.
+
+The trials run the robots as the study ran them: the released nodes, with no geofence, so this
+project's safety layer is off (`safety.enabled = false`; a stick that leaves the workspace is an
+out_of_bounds failure, as in the study). The held-out seeds are run once more with the safety
+layer on, for IC-MPC and Vanilla-MPC, and reported beside (`--no-safety-check` skips it).
 Every step is a sweep folder under DIR/fit/ (DIR/check/ for the held-out seeds), so `--resume`
 loses at most the trials in flight. `calibration.json` holds every evaluation (settings, loss,
 figures) and the budget (trials and wall time per pass).
@@ -49,8 +54,8 @@ from sandbox.simstudy.study import StudyConfig  # noqa: E402
 from sandbox.simstudy.sweep import run_sweep  # noqa: E402
 from sandbox.simstudy.sweep_config import GridAxis, SweepConfig, check_sweep  # noqa: E402
 
-PASSES = ((12, (100,)), (24, (101,)))  # (participants, study seeds) of each pass
-CHECK_SEEDS = (10, 11, 12, 13, 14)
+PASSES: tuple[tuple[int, tuple[int, ...]], ...] = ((12, (100,)), (24, (101,)))  # (n, seeds)
+CHECK_SEEDS: tuple[int, ...] = (10, 11, 12, 13, 14)
 CHECK_PARTICIPANTS = 24
 
 
@@ -63,6 +68,7 @@ class Search:
     resume: bool
     engine: Any = None
     best: dict[str, float] = field(default_factory=dict)
+    safety: bool = False  # run the trials with this project's safety layer
     evaluations: list[dict[str, Any]] = field(default_factory=list)
     budget: list[dict[str, Any]] = field(default_factory=list)
 
@@ -96,7 +102,8 @@ def _sweep(
     robots: tuple[str, ...] = ("icmpc", "vanilla"),
 ) -> tuple[list[dict[str, Any]], float, int]:
     """One sweep: the rows of its trials, its wall time (s) and the trials it ran now."""
-    trial = TrialSpec(human="population", overrides=base)
+    overrides = {**base, "safety": {"enabled": s.safety}}
+    trial = TrialSpec(human="population", overrides=overrides)
     study = StudyConfig(trial=trial, robots=robots, participants=participants)
     cfg = check_sweep(SweepConfig(study=study, seeds=seeds, grid=(axis,), source="calibrate"))
     resume = (folder / "sweep.json").exists()
@@ -176,17 +183,15 @@ def fit(s: Search) -> None:
         coordinate_step(s, 1, p, [b - p.step, b, b + p.step])
 
 
-def check(s: Search, vrnn: bool) -> list[dict[str, Any]]:
+def check(s: Search, vrnn: bool, folder: str = "check") -> list[dict[str, Any]]:
     """The best population on the held-out seeds (and VRNN's prediction): the trial rows."""
     robots = ("icmpc", "vanilla", "vrnn") if vrnn else ("icmpc", "vanilla")
     p = PARAMETERS[0]
     base = s.settings(s.best)
     axis = GridAxis(p.key, (base["population"].pop(p.key.partition(".")[2]),), "calibrate")
-    rows, wall, ran = _sweep(
-        s, s.out / "check", base, axis, CHECK_PARTICIPANTS, CHECK_SEEDS, robots
-    )
+    rows, wall, ran = _sweep(s, s.out / folder, base, axis, CHECK_PARTICIPANTS, CHECK_SEEDS, robots)
     if ran:
-        s.budget.append({"pass": "check", "parameter": "", "trials": ran, "wall_s": wall})
+        s.budget.append({"pass": folder, "parameter": "", "trials": ran, "wall_s": wall})
     _save(s)
     return rows
 
@@ -214,6 +219,11 @@ def main() -> int:
     ap.add_argument(
         "--quick", action="store_true", help="a smoke run: 2 participants, 2 held-out seeds"
     )
+    ap.add_argument(
+        "--no-safety-check",
+        action="store_true",
+        help="skip the held-out seeds with this project's safety layer on",
+    )
     args = ap.parse_args()
     if args.quick:
         global PASSES, CHECK_SEEDS, CHECK_PARTICIPANTS
@@ -236,10 +246,15 @@ def main() -> int:
                 s.best, s.evaluations, s.budget = {}, [], []
             fit(s)
         rows = check(s, vrnn=not args.no_vrnn and vrnn_available())
+        safe: list[dict[str, Any]] = []
+        if not args.no_safety_check:
+            s.safety = True
+            safe = check(s, vrnn=False, folder="check_safety")
+            s.safety = False
     finally:
         if s.engine is not None:
             s.engine.stop()
-    write_report(out, s.best, s.evaluations, s.budget, rows, CHECK_SEEDS, CHECK_PARTICIPANTS)
+    write_report(out, s.best, s.evaluations, s.budget, rows, CHECK_SEEDS, CHECK_PARTICIPANTS, safe)
     print(f"calibration in {time.perf_counter() - t0:.0f} s; report: {out / 'report.md'}")
     print((out / "table.md").read_text(encoding="utf-8"))
     return 0

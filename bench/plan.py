@@ -25,7 +25,7 @@ Last, it runs the lab trials of IC-MPC (reference profile) with a committed pers
 of the three starts and for each side, for `--lab-seeds` seeds (0 skips them), and prints each
 trial's outcome, the side the stick passed (winding number of its centre, |w| >= 1/4), the
 most entropy after it passed and how near the stick came to the goal centre (the goal's radius
-is the scene's, 0.25 m in the lab). A trial counts when it ends at the goal, on the person's side,
+is the scene's, 0.40 m in the lab). A trial counts when it ends at the goal, on the person's side,
 with that entropy below 0.1 bit.
 """
 

@@ -95,27 +95,23 @@ def test_committed_keeps_its_side_whatever_the_robot_does() -> None:
     assert lateral_cmd(ticks, 0.5, 4.0) > 0.05
 
 
-def test_committed_asks_the_stick_over_to_its_side_without_hauling_the_robot() -> None:
+def test_committed_leads_the_stick_over_to_its_side() -> None:
     # side by side, the robot's end on the LEFT of the axis and a robot driving straight on:
-    # the person committed to RIGHT (and, here, never giving way) holds back abreast of the
-    # robot's end and tugs it their way, but does not drag a robot through a light stick
+    # the person committed to RIGHT (never giving way, the default) holds back and drags the
+    # robot's end over to their side
     def wrist_x(k) -> float:  # type: ignore[no-untyped-def]
         return float(k.truth["stick_ends"][0])
 
-    stubborn = CommittedConfig(give_way=math.inf)
-    led = run(CommittedHuman("right", stubborn), Scripted(0.2), start="side", seconds=4.0)
-    free = run(
-        CommittedHuman("right", stubborn, lead_over=False), Scripted(0.2), start="side", seconds=4.0
-    )
-    assert lateral_cmd(led, 0.5, 4.0) < -0.05  # stepping across toward their side
-    assert lateral_cmd(free, 0.5, 4.0) > -0.1
-    tug = np.mean([k.truth["grasp_force"][1] for k in led if 1.0 < k.t < 4.0])
-    assert 10.0 < tug < 100.0  # felt by the robot, short of its wheels' 100 N grip
-    assert abs(wrist_x(led[-1]) - wrist_x(led[0])) < 0.1  # the robot's end holds its line
+    led = run(CommittedHuman("right"), Scripted(0.2), start="side", seconds=4.0)
+    free = run(CommittedHuman("right", lead_over=False), Scripted(0.2), start="side", seconds=4.0)
+    assert wrist_x(led[-1]) < wrist_x(led[0]) - 0.3  # the robot's end moved toward -x
+    assert abs(wrist_x(free[-1]) - wrist_x(free[0])) < 0.1  # it holds its line otherwise
+    assert lateral_cmd(led, 0.5, 4.0) < -0.2  # walking across toward their side
     # meanwhile they stay abreast of the robot's end instead of walking ahead toward the box
     body = [k.truth["human"] for k in (led[-1], free[-1])]
     assert body[0][1] > body[1][1] + 0.5
     assert abs(body[0][1] - led[-1].truth["stick_ends"][1]) < 0.3
+    assert lateral_cmd(free, 0.5, 4.0) > -0.1
 
 
 def test_switcher_switches_once() -> None:

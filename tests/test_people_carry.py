@@ -58,7 +58,8 @@ def test_a_person_who_sees_the_stick_coming_keeps_it_off_the_box() -> None:
     assert all(k.outcome is None or k.outcome.kind != "collision" for k in seeing)
     assert min_stick_gap(seeing) > 0.02
     past = [k for k in seeing if k.truth["stick_ends"][1] < -0.3]  # the robot's end is past it
-    assert past and past[0].truth["stick_ends"][2] > 0.5  # their end came round to the left
+    start_x = seeing[0].truth["stick_ends"][2]
+    assert past and past[0].truth["stick_ends"][2] > start_x + 0.3  # swung round toward +x
 
 
 def test_a_person_takes_the_side_of_a_robot_that_will_not_give_way() -> None:
@@ -121,7 +122,7 @@ def test_the_helmet_of_a_person_walking_steadily_moves_as_a_walking_head() -> No
 
 
 def test_the_helmet_steps_and_pauses_beside_a_slow_robot() -> None:
-    cfg = GaitConfig(step_time=0.8, step_length=0.35)
+    cfg = GaitConfig(step_time=0.8, step_length=0.35, follow=0.0)
     t, xy = walk_head(cfg, 0.15)
     speed = np.hypot(*np.diff(xy, axis=0).T) * 60.0
     standing = speed < 1e-6
@@ -131,6 +132,13 @@ def test_the_helmet_steps_and_pauses_beside_a_slow_robot() -> None:
     assert speed.max() > 2.5 * 0.15  # each step is quicker than the hands
     assert np.max(np.abs(xy[:, 1] + 0.15 * t)) < cfg.step_length
     assert 0.3 < mean_acceleration(t, xy) < 1.5  # 4 * 0.15 / 0.8 = 0.75 fore-aft alone
+    # with the trunk leaning on after the hands, the head keeps `follow` of their speed
+    # between steps, and the steps are smaller: less acceleration for the same walk
+    leaning = GaitConfig(step_time=0.8, step_length=0.35, follow=0.5)
+    t2, xy2 = walk_head(leaning, 0.15)
+    speed2 = np.hypot(*np.diff(xy2, axis=0).T) * 60.0
+    assert np.mean(np.abs(speed2 - 0.5 * 0.15) < 1e-6) > 0.3  # between steps: half the pace
+    assert mean_acceleration(t2, xy2) < 0.8 * mean_acceleration(t, xy)
     off = HeadMotion(GaitConfig(enabled=False))
     assert off.update(1.0, 0.3, -0.2, 0.1, 0.0) == (0.3, -0.2, 0.1, 0.0)
 

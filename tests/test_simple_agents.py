@@ -141,12 +141,12 @@ def test_committed_people_pass_on_their_side_with_the_straight_robot():
 
 def test_a_committed_person_heads_for_their_side_even_when_the_robot_does_not_follow():
     scene = lab_like([{"kind": "circle", "centre": [0.5, -0.5], "radius": 0.1}])
-    stubborn = CommittedHuman("right", CommittedConfig(give_way=math.inf))  # never gives way
+    stubborn = CommittedHuman("right")  # never gives way (the default)
     result, ticks = run(scene, "side", StraightAgent(), stubborn)
-    early = [t.human_cmd.vx for t in ticks if 0.5 < t.t < 3.0]
-    assert float(np.mean(early)) < -0.02  # they set off toward their side, -x
-    assert result.outcome.kind != "collision"  # and keep the stick off it all the same
-    giving = CommittedHuman("right")  # gives way to a robot that will not
+    assert result.outcome.kind != "goal"  # the straight robot keeps its line
+    closest = min(ticks, key=lambda t: math.dist(t.truth["human"][:2], (0.5, -0.5)))
+    assert closest.truth["human"][0] < 0.5  # the person went to the -x side
+    giving = CommittedHuman("right", CommittedConfig(give_way=1.0))  # gives way after 1 s
     result, _ = run(scene, "side", StraightAgent(), giving)
     assert giving.chosen == "left" and result.outcome.kind == "goal"
 

@@ -33,13 +33,14 @@ reads; it does not drag the robot.
 Who leads the stick over. While the robot's end is behind an obstacle not yet passed and not yet
 clear of it on their side, and the stick runs across the obstacle-goal axis (more across than
 along it: the two abreast), the person does not walk on toward the goal, which would carry the
-stick into the obstacle: they step across toward their side and pull the robot's end over
-(`insist_speed`, a firm pull), and their velocity shows where they are going. Side by side
-with the robot on the other side, this is how a person who has made up their mind asks the
-team their way; a robot that keeps on past the obstacle on the other side is followed after
-`give_way` s (`agents.humans.foresight`).
-In single file (the stick along the axis) the end behind follows the one ahead round the
-obstacle, so they walk on. At a wrist yaw stop the stick is rigid with
+stick into the obstacle: they step across toward their side and pull the robot's end over,
+firmly (`insist_speed`, the whole of `person_max_force`, which beats the grip of the robot's
+wheels), so the robot is dragged their way and their velocity shows where they are going. Side
+by side with the robot on the other side, this is how a person who has made up their mind
+takes the team their way; with a finite `give_way` (the study population's people) a robot
+that keeps on past the obstacle on the other side is followed after that long instead
+(`agents.humans.foresight`). In single file (the stick along the axis) the end behind follows
+the one ahead round the obstacle, so they walk on. At a wrist yaw stop the stick is rigid with
 the base and a step across it would shove the robot round: there they keep the robot's pace
 across the stick too (up to `lead_speed`), as a person feels the stick go stiff. While the stick
 or their body comes within `stick_clearance` of an obstacle they bend their path toward their
@@ -52,8 +53,10 @@ What they see coming (`agents.humans.foresight`). Whatever their plan, they keep
 their body `stick_margin` off every obstacle over the next `look_ahead` s (slowing, stopping,
 going with the robot's end or swinging theirs round the wrist); a person of `random` side
 leans to the side their end starts on (`side_lean`); and a robot that keeps on past the
-obstacle on the other side for `give_way` s is followed: they take its side. Their helmet,
-which motion capture tracks, moves over their body as a walking head does (`head`,
+obstacle on the other side for `give_way` s is followed: they take its side (never, by
+default). When the robot has stood still for `STALL_TIME` they stop following it and walk
+their own way, nudging the stick (`pull_speed`) where they would otherwise wait on it. Their
+helmet, which motion capture tracks, moves over their body as a walking head does (`head`,
 `agents.humans.gait`).
 """
 

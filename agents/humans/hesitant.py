@@ -1,14 +1,17 @@
-"""`hesitant[:SPEC]`: the step-and-pause gait of people walking with a robot slower than them.
+"""`hesitant[:SPEC]`: a person who stops their end of the stick in pauses (a stress test).
 
 The study observed that with the Stretch at 0.3 m/s, well below walking speed, participants
 "consistently alternate between taking a step and pausing to wait for the robot to cover more
-distance". This person wraps another one (SPEC, default `responsive`; `left`, `right` and
-`random` mean `committed:left|right|random`) and walks its way in bursts: for `step_time` s
-they walk `step_gain` times as fast as the inner person would (leaning ahead of the robot's
-end), then stand still for `pause_time` s, each duration varied by ±`jitter` (a fraction) from
-the person's generator. While the robot's base moves at least as fast as `walking_speed`
-they walk steadily (the inner person's velocity). The inner person keeps reading every tick,
-so its decisions are unaffected by the gait.
+distance". That is what their heads did (the helmet motion capture tracked), and the study
+population models it there, with the hands gliding on with the stick
+(`agents.humans.gait`). This person instead stops their hands too: they wrap another person
+(SPEC, default `responsive`; `left`, `right` and `random` mean `committed:left|right|random`)
+and walk its way in bursts: for `step_time` s they walk `step_gain` times as fast as the inner
+person would (leaning ahead of the robot's end), then stand still for `pause_time` s, each
+duration varied by ±`jitter` (a fraction) from the person's generator, so the stick drags at
+every pause. While the robot's base moves at least as fast as `walking_speed` they walk
+steadily (the inner person's velocity). The inner person keeps reading every tick, so its
+decisions are unaffected by the gait; its helmet is theirs.
 
 `--set hesitant.KEY=VALUE` sets the gait; the inner person reads its own sections.
 """

@@ -145,7 +145,7 @@ Each simulated participant is drawn once from the study seed and their index
 * the helmet, which motion capture tracks: steps of {_r(cfg.step_time)} s, and of up to
   {_r(cfg.step_length)} m with a pause between them while the robot is slow (the trunk
   leaning on with {_r(cfg.follow)} of the hands' velocity), swaying
-  {_r(tuple(100 * x for x in cfg.sway))} cm to each side (`agents/humans/gait.py`).
+  {_r((100 * cfg.sway[0], 100 * cfg.sway[1]))} cm to each side (`agents/humans/gait.py`).
 
 Why this mix: IC-MPC is built for a partner who reads its motion (the responsive majority), but
 a real sample also holds people with a mind of their own (committed) and people who change plans

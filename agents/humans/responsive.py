@@ -20,9 +20,12 @@ undecided they edge forward along the axis at the pace of the robot's end, at mo
 L = 0: the side the stick is on, LEFT on a tie). Once committed they keep the side and walk
 around every obstacle on it as the committed person does
 (`agents.humans.committed.CommittedHuman`, walking settings from the `committed` section),
-and, like anyone, they do not walk into an obstacle in their lane (`SideWalker.guard`). The
-cues are the person's own reading of the motion, not the robot's inference model, so a robot
-is not rewarded for matching its own model of the person.
+and, like anyone, they do not walk into an obstacle in their lane (`SideWalker.guard`), keep
+the stick off it (`agents.humans.foresight.guard_stick`) and, with a finite
+`committed.give_way`, take the side of a robot that will not give way. Their lean `bias` is
+joined by the lean to the side their end starts on (`committed.side_lean`). The cues are the
+person's own reading of the motion, not the robot's inference model, so a robot is not
+rewarded for matching its own model of the person.
 
 `--set responsive.KEY=VALUE` sets the decision parameters below; `--set committed.KEY=VALUE`
 the walking ones (speed, acceleration, clearances).

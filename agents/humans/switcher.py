@@ -4,8 +4,11 @@ They start out committed to `first` (`random`: drawn from their generator at res
 around the obstacles on that side as the committed person does. When they, or the stick
 centre, come within `switch_distance` of the first obstacle along the obstacle-goal axis, they
 change their mind once and take the other side for the rest of the trial (still not walking
-into the obstacle: `SideWalker.guard`). This is the partner who tests whether the robot follows
-a change of plan, and what a late change costs.
+into the obstacle: `SideWalker.guard`; and, as anyone, keeping the stick off it and, with a
+finite `committed.give_way`, taking the side of a robot that will not give way, after which
+they change their mind no more). Their first side leans to the side their end starts on
+(`committed.side_lean`). This is the partner who tests whether the robot follows a change of
+plan, and what a late change costs.
 
 `--set switcher.switch_distance=0.8` sets when; `--set committed.KEY=VALUE` how they walk.
 """

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from sandbox.cli.common import add_settings_arguments, jobs, positive_float, recordings_folder, seed
 from sandbox.cli.engines import add_engine_arguments, engine_from_args
@@ -99,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    summary = write_study(run, args.out, notes=_notes(run.config.trial.human))
+    trial = run.config.trial
+    summary = write_study(run, args.out, notes=_notes(trial.human, trial.overrides))
     _print(summary, args.out)
     return 0
 
@@ -128,12 +130,14 @@ def check_trial(cfg: StudyConfig) -> None:
         check_trial_starts(spec_for(cfg, trial, Path(".")))
 
 
-def _notes(human: str) -> list[str]:
+def _notes(human: str, overrides: Mapping[str, Mapping[str, Any]]) -> list[str]:
     if human != "population":
         return [f"Every participant is `{human}` (the trial seeds differ)."]
-    from agents.humans.population import DESCRIPTION
+    from agents.config import apply_overrides
+    from agents.humans.population import PopulationConfig, describe
 
-    return ["## The simulated population", "", DESCRIPTION]
+    cfg = apply_overrides(PopulationConfig(), overrides.get("population"), "population")
+    return ["## The simulated population", "", describe(cfg)]
 
 
 def _print(summary: dict, out: str) -> None:

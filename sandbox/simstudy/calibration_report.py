@@ -34,8 +34,11 @@ from sandbox.simstudy.calibration import (
 __all__ = ["seed_figures", "write_report"]
 
 T_975 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26}
-FIGURES = (("success", "Success rate (%)", 1), ("time", "Completion time (s)", 2))
-FIGURES += (("accel", "Acceleration (m/s²)", 2),)
+FIGURES: tuple[tuple[str, str, int], ...] = (
+    ("success", "Success rate (%)", 1),
+    ("time", "Completion time (s)", 2),
+    ("accel", "Acceleration (m/s²)", 2),
+)
 Rows = Sequence[Mapping[str, Any]]
 
 
@@ -248,7 +251,7 @@ def figure(path: Path, summaries: Mapping[str, Mapping[str, Any]], robots: Seque
                 ax.errorbar(
                     i + 0.15,
                     v,
-                    yerr=[[v - ci[0]], [ci[1] - v]],
+                    yerr=[[max(0.0, v - ci[0])], [max(0.0, ci[1] - v)]],
                     fmt="o",
                     color=color,
                     capsize=4,
@@ -278,8 +281,10 @@ def write_report(
     rows: Rows,
     seeds: Sequence[int],
     participants: int,
+    with_safety: Rows = (),
 ) -> None:
-    """report.md, table.md, calibration.png and check.json in `out`."""
+    """report.md, table.md, calibration.png and check.json in `out`; `with_safety`, the
+    held-out trials run again with this project's safety layer, get a table of their own."""
     robots = [t.robot for t in TARGETS if any(r["robot"] == t.robot for r in rows)]
     summaries = {r: sim_summary(rows, r, seeds) for r in robots}
     sig = significance(rows, robots, seeds, participants)
@@ -291,6 +296,21 @@ def write_report(
         json.dumps(doc, indent=1, default=float) + "\n", encoding="utf-8"
     )
     lines = _report_lines(best, evaluations, budget, rows, seeds, participants, robots, summaries)
+    if with_safety:
+        safe_robots = [r for r in robots if any(x["robot"] == r for x in with_safety)]
+        safe = {r: sim_summary(with_safety, r, seeds) for r in safe_robots}
+        lines += [
+            "",
+            "## The same held-out seeds with this project's safety layer",
+            "",
+            "The study's robots ran the released nodes, which have no geofence; the table above "
+            "ran them so (`safety.enabled = false`). With the safety layer on, as `main.py "
+            "study` runs by default, a base that leaves the marked floor is held at its edge:",
+            "",
+            *table_md(safe, safe_robots),
+            "",
+            *failures_md(with_safety, safe_robots),
+        ]
     lines += ["", "## The significance pattern", ""] + significance_md(sig, robots)
     lines += ["", "## Failures and passing sides (held-out seeds)", ""] + failures_md(rows, robots)
     lines += ["", "## Where the model of people still fails", ""] + gaps(

@@ -14,8 +14,8 @@ Which trials a setting reaches:
   own robot. The trials that the grid leaves unchanged (the vanilla trials of a grid over
   `icmpc.*`) are the same trial in every cell: they run once and every cell shares the
   recording (hard links). A robot section that no robot of the sweep reads is refused.
-* `population.*` sets the simulated population's mix (`p_committed`, `p_switcher`,
-  `p_hesitant`) or its ranges (`speed = [0.5, 0.9]`) for every condition alike, so the
+* `population.*` sets the simulated population's mix (`p_committed`, `p_switcher`) or
+  its ranges (`speed = [0.5, 0.9]`) for every condition alike, so the
   conditions meet the same people within a cell; it needs `--human population`.
   `population.seed` is the study seed: sweep it with `--seeds`.
 * Every other section (`world`, `loop`, `safety`, the people's) applies to every trial.
