@@ -4,6 +4,7 @@ held-out seeds, predict VRNN, and write the report.
     python bench/calibrate.py --out runs/calibration          # the whole calibration, 2 jobs
     python bench/calibrate.py --out runs/calibration --resume # continue after a kill
     python bench/calibrate.py --out runs/cal --report-only    # rewrite the report from it
+    python bench/calibrate.py --out runs/calibration --passes 1  # the cheap pass only
 
 The targets, the loss and the search space are `sandbox.simstudy.calibration`'s. The search is a
 coordinate descent over its `PARAMETERS` run on the sweep machinery (`main.py sweep`'s
@@ -173,11 +174,13 @@ def _save(s: Search) -> None:
     tmp.replace(s.out / "calibration.json")
 
 
-def fit(s: Search) -> None:
-    """The two passes of coordinate descent."""
+def fit(s: Search, passes: int = 2) -> None:
+    """The passes of coordinate descent (`passes` 1 stops after the first)."""
     s.best = {p.name: p.values[len(p.values) // 2] for p in PARAMETERS}
     for p in PARAMETERS:
         coordinate_step(s, 0, p, list(p.values))
+    if passes < 2:
+        return
     for p in PARAMETERS:
         b = s.best[p.name]
         coordinate_step(s, 1, p, [b - p.step, b, b + p.step])
@@ -217,6 +220,9 @@ def main() -> int:
     ap.add_argument("--engine", default="local", help="local (default) or ray")
     ap.add_argument("--no-vrnn", action="store_true", help="leave the VRNN prediction out")
     ap.add_argument(
+        "--passes", type=int, choices=(1, 2), default=2, help="passes of the search (default 2)"
+    )
+    ap.add_argument(
         "--quick", action="store_true", help="a smoke run: 2 participants, 2 held-out seeds"
     )
     ap.add_argument(
@@ -244,7 +250,7 @@ def main() -> int:
         if not args.report_only:
             if not args.resume:
                 s.best, s.evaluations, s.budget = {}, [], []
-            fit(s)
+            fit(s, args.passes)
         rows = check(s, vrnn=not args.no_vrnn and vrnn_available())
         safe: list[dict[str, Any]] = []
         if not args.no_safety_check:
