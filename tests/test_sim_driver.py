@@ -45,7 +45,8 @@ def test_is_a_driver_and_starts_where_the_scene_says():
     assert obs.t == 0.0 and obs.tf_map_robot == pytest.approx(LAB.start("side").tf_map_robot)
     assert obs.wrist_yaw == pytest.approx(0.0) and obs.v_robot == (0.0, 0.0)
     assert obs.tf_map_human[:2] == pytest.approx((0.0428, 1.6), abs=1e-9)  # the stick's far end
-    assert set(info) == {"truth", "events", "outcome", "human_cmd"} and info["outcome"] is None
+    assert set(info) == {"truth", "events", "outcome", "human_cmd", "human_head"}
+    assert info["outcome"] is None and info["human_head"] is None  # this person has no helmet
     truth = info["truth"]
     assert truth["stick"] == pytest.approx((0.5, 1.6, -math.pi / 2))
     assert truth["stick_ends"] == pytest.approx((0.9572, 1.6, 0.0428, 1.6))
