@@ -68,6 +68,10 @@ class PopulationConfig:
         obstacle-goal axis, everyone's (committed.side_lean).
         step_time, step_length, sway, follow: the helmet's steps (s, m), lateral sway (m each
         side) and the share of the hands' velocity it keeps between steps, `agents.humans.gait`.
+
+    The defaults of look_ahead, give_way, lean, step_time and follow are the calibration's fit
+    to the paper's IC-MPC and Vanilla-MPC figures (`bench/calibrate.py`, `docs/calibration.md`);
+    the other ranges are the ones the model of each behaviour documents.
     """
 
     seed: int = 0
@@ -80,13 +84,13 @@ class PopulationConfig:
     gain: Range = (1.5, 6.0)  # 1/s, log-uniform
     bias_sd: float = 0.7  # log-odds
     switch: Range = (0.8, 1.3)  # m
-    look_ahead: Range = (1.0, 2.0)  # s
-    give_way: Range = (1.0, 4.0)  # s
+    look_ahead: Range = (1.5, 2.5)  # s
+    give_way: Range = (0.5, 2.5)  # s
     lean: float = 3.0  # 1/m, log-odds per metre
-    step_time: Range = (0.7, 1.0)  # s
+    step_time: Range = (0.6, 0.9)  # s
     step_length: Range = (0.3, 0.45)  # m
     sway: Range = (0.02, 0.035)  # m
-    follow: Range = (0.3, 0.7)  # fraction
+    follow: Range = (0.25, 0.65)  # fraction
 
     def __post_init__(self) -> None:
         shares = (self.p_committed, self.p_switcher)
