@@ -11,7 +11,7 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from agents.humans.passing import Pass, unit
+from agents.humans.passing import BOUND_SLACK, Pass, unit
 from agents.humans.walking import CommittedConfig
 from agents.types import Observation
 from scenes.model import PERSON_RADIUS
@@ -28,6 +28,7 @@ __all__ = [
     "pace",
     "robot_base",
     "robot_end",
+    "robot_end_base",
     "wrong_way",
 ]
 
@@ -44,6 +45,16 @@ def robot_end(obs: Observation, wrist_xy: tuple[float, float]) -> Wrist:
     rx, ry = c * wrist_xy[0] - s * wrist_xy[1], s * wrist_xy[0] + c * wrist_xy[1]
     v, w = obs.v_robot
     return x + rx, y + ry, v * c - w * ry, v * s + w * rx
+
+
+def robot_end_base(obs: Observation, wrist_xy: tuple[float, float]) -> tuple[Wrist, Wrist]:
+    """`robot_end(obs, wrist_xy)` and `robot_base(obs)` at once (one cosine and sine of the
+    heading for both): the same numbers."""
+    x, y, th = obs.tf_map_robot
+    c, s = math.cos(th), math.sin(th)
+    rx, ry = c * wrist_xy[0] - s * wrist_xy[1], s * wrist_xy[0] + c * wrist_xy[1]
+    v, w = obs.v_robot
+    return (x + rx, y + ry, v * c - w * ry, v * s + w * rx), (x, y, v * c, v * s)
 
 
 def robot_base(obs: Observation) -> Wrist:
@@ -113,10 +124,13 @@ def keep_clear(
     their ground and pushes back on it.
     """
     body = scene.person_radius if scene is not None else PERSON_RADIUS
+    space = cfg.personal_space
     for p in passes:
         dx, dy = p.cx - hx, p.cy - hy
         dist = math.hypot(dx, dy)
-        if p.gap(hx, hy) - body < cfg.personal_space and dist > 1e-9:
+        if dist - p.extent - body >= space + BOUND_SLACK:
+            continue  # beyond the circle that holds the obstacle, so beyond its outline too
+        if p.gap(hx, hy) - body < space and dist > 1e-9:
             approach = (vx * dx + vy * dy) / dist
             if approach > 0.0:
                 vx, vy = vx - approach * dx / dist, vy - approach * dy / dist

@@ -75,8 +75,7 @@ from agents.humans.carrying import (
     keep_clear,
     limit_accel,
     pace,
-    robot_base,
-    robot_end,
+    robot_end_base,
     wrong_way,
 )
 from agents.humans.foresight import GiveWay, guard_stick, p_left, side_lean
@@ -199,7 +198,7 @@ class CommittedHuman:
         out: list[tuple[float, float, float, float]] = []
         x, y = hx, hy
         for _ in range(100):
-            p = self._active(x, y)
+            _, p = self._active(x, y)
             tx, ty = self._route(p, x, y)
             n = math.hypot(tx - x, ty - y)
             if n < 1e-6:
@@ -210,12 +209,14 @@ class CommittedHuman:
             out.append((x, y, ux, uy))
         return out
 
-    def _active(self, hx: float, hy: float) -> Pass | None:
-        """The first obstacle the person has not yet left `beyond` behind, or None."""
-        for p in self._passes:
-            if p.along(hx, hy) < self.config.beyond:
-                return p
-        return None
+    def _active(self, hx: float, hy: float) -> tuple[int, Pass | None]:
+        """The first obstacle the person has not yet left `beyond` behind (its index in
+        `passes` and itself), or (-1, None)."""
+        beyond = self.config.beyond
+        for k, p in enumerate(self._passes):
+            if p.along(hx, hy) < beyond:
+                return k, p
+        return -1, None
 
     def _route(self, p: Pass | None, hx: float, hy: float) -> tuple[float, float]:
         """The point (m) to head for: round `p` on the side, or the goal."""
@@ -229,30 +230,30 @@ class CommittedHuman:
 
     def read(self, obs: Observation) -> HumanCommand:
         """The walking velocity along the route, as the stick lets them, m/s."""
+        return HumanCommand(*self.velocity(obs))
+
+    def velocity(self, obs: Observation) -> tuple[float, float]:
+        """`read` as a plain (vx, vy), m/s: for a person who walks this one's way."""
         cfg, sc = self.config, self._scene
         assert sc is not None, "CommittedHuman.read() before reset()"
         hx, hy, _ = obs.tf_map_human
-        while self.waypoints:  # the planned route, for display: drop what is behind
-            wx, wy, dx, dy = self.waypoints[0]
-            if math.hypot(wx - hx, wy - hy) > cfg.waypoint_radius and (
-                (hx - wx) * dx + (hy - wy) * dy < 0.0
-            ):
-                break
-            self.waypoints.pop(0)
-        wrist = robot_end(obs, sc.wrist_xy)  # this tick's robot end, for every step below
+        if self.waypoints:
+            self._drop_reached(hx, hy)
+        wrist, base = robot_end_base(obs, sc.wrist_xy)  # this tick's robot, for every step
         if self.yielding is not None:
-            side = self.yielding.side(obs.t, self.chosen, self._passes, robot_base(obs))
+            side = self.yielding.side(obs.t, self.chosen, self._passes, base)
             if side != self.chosen:
                 self._take(side)
                 self.waypoints = self._plan(hx, hy)
         stalled = self._stalled(obs)
-        p = self._active(hx, hy)
-        ux, uy = self._direction(obs, p, wrist, hx, hy)
-        if stalled and not (ux or uy):
+        key, p = self._active(hx, hy)
+        way = self._direction(obs, key, p, wrist, hx, hy)
+        if way is None or (stalled and not (way[0] or way[1])):  # along the route
             tx, ty = self._route(p, hx, hy)
-            ux, uy = unit(tx - hx, ty - hy)
+            way = unit(tx - hx, ty - hy)
+        ux, uy = way
         if ux or uy:
-            ux, uy = self._steer(obs, wrist, ux, uy)
+            ux, uy = self._steer(wrist, hx, hy, ux, uy)
             ux, uy, leading = self._lead_across(p, wrist, hx, hy, ux, uy)
             pull = self._pull(p, wrist, leading)
             lead = max(cfg.lead_speed, cfg.pull_speed) if stalled else None
@@ -265,8 +266,17 @@ class CommittedHuman:
         dt = max(0.0, obs.t - self._t)
         self._t = obs.t
         cmd = limit_accel(self._cmd, (vx, vy), cfg.max_accel, dt)
-        self._cmd = keep_clear(cfg, self._passes, self._scene, hx, hy, *cmd)
-        return HumanCommand(*self._cmd)
+        self._cmd = keep_clear(cfg, self._passes, sc, hx, hy, *cmd)
+        return self._cmd
+
+    def _drop_reached(self, hx: float, hy: float) -> None:
+        """Drop the planned waypoints (for display) that the person at (hx, hy) has reached."""
+        radius, waypoints = self.config.waypoint_radius, self.waypoints
+        while waypoints:
+            wx, wy, dx, dy = waypoints[0]
+            if math.hypot(wx - hx, wy - hy) > radius and (hx - wx) * dx + (hy - wy) * dy < 0.0:
+                break
+            waypoints.pop(0)
 
     def _stalled(self, obs: Observation) -> bool:
         """Whether the robot's base has stood still (within `STILL_MOVE`) for `STALL_TIME`."""
@@ -278,26 +288,25 @@ class CommittedHuman:
         return obs.t - self._moved_at >= STALL_TIME
 
     def _direction(
-        self, obs: Observation, p: Pass | None, wrist: Wrist, hx: float, hy: float
-    ) -> tuple[float, float]:
-        """The unit direction they want to walk in: along the route; or, letting the robot
-        lead past the active obstacle `p`, back round the wrist and then (0, 0): follow."""
-        wx, wy, wvx, wvy = wrist
-        tx, ty = self._route(p, hx, hy)
-        route = unit(tx - hx, ty - hy)
+        self, obs: Observation, key: int, p: Pass | None, wrist: Wrist, hx: float, hy: float
+    ) -> tuple[float, float] | None:
+        """The unit direction they want to walk in: None along the route; or, letting the
+        robot lead past the active obstacle `p` (`passes[key]`), back round the wrist and
+        then (0, 0): follow."""
         if p is None:
-            return route
-        key = self._passes.index(p)
+            return None
+        wx, wy, wvx, wvy = wrist
         if wrong_way(p, wvx, wvy) or (wx - p.cx) * p.nx + (wy - p.cy) * p.ny <= 0.0:
             self._trail.discard(key)  # the robot is not on their side: no following it
-            return route
+            return None
         ax, ay = unit(hx - wx, hy - wy)
         back = -(ax * p.dx + ay * p.dy)  # > 0: the person is behind the robot's end
-        abreast = abs(back) < ABREAST and p.along(hx, hy) < 0.0
+        along = p.along(hx, hy)
+        abreast = abs(back) < ABREAST and along < 0.0
         if key not in self._trail and abreast and not self._clear_ahead(p, obs, wx, wy, hx, hy):
             self._trail.add(key)
-        if key not in self._trail or p.along(hx, hy) > TRAIL_UNTIL:
-            return route
+        if key not in self._trail or along > TRAIL_UNTIL:
+            return None
         if back < ABREAST:  # drop back round the wrist
             sx, sy = -ay, ax
             return (-sx, -sy) if sx * p.dx + sy * p.dy > 0.0 else (sx, sy)
@@ -324,7 +333,9 @@ class CommittedHuman:
                 return False
         return True
 
-    def _steer(self, obs: Observation, wrist: Wrist, ux: float, uy: float) -> tuple[float, float]:
+    def _steer(
+        self, wrist: Wrist, hx: float, hy: float, ux: float, uy: float
+    ) -> tuple[float, float]:
         """Bend the walking direction `(ux, uy)` to the chosen side while near an obstacle.
 
         The nearer the stick (or the person's body, `person_radius` around the hand end) comes to
@@ -335,7 +346,6 @@ class CommittedHuman:
         if clear <= 0.0 or not self._passes:
             return ux, uy
         wx, wy, _, _ = wrist
-        hx, hy, _ = obs.tf_map_human
         for p in self._passes:
             gap = min(
                 segment_distance(wx, wy, hx, hy, p.cx, p.cy),

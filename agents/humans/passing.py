@@ -17,7 +17,12 @@ from agents.geometry import segment_distance
 if TYPE_CHECKING:
     from scenes.model import Obstacle
 
-__all__ = ["Pass", "obstacle_extent", "round_point", "segment_distance", "unit"]
+__all__ = ["BOUND_SLACK", "Pass", "obstacle_extent", "round_point", "segment_distance", "unit"]
+
+# m: a distance bound (the circle that holds an obstacle) settles a comparison without the exact
+# distance only when it clears the threshold by this much, far above any rounding of the two, so
+# the comparison comes out as the exact distance would have it
+BOUND_SLACK = 1e-9
 
 
 def obstacle_extent(ob: Obstacle) -> float:

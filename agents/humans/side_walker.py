@@ -161,8 +161,7 @@ class SideWalker:
                 self.walk, passes, robot_end(obs, sc.wrist_xy), hx, hy, tx, ty, body
             )
         else:
-            target = self.sides[side or "left"].read(obs)
-            tx, ty = target.vx, target.vy
+            tx, ty = self.sides[side or "left"].velocity(obs)
         tx, ty = self.guard(obs, tx, ty, side)
         dt = max(0.0, obs.t - self._t)
         self._t = obs.t
