@@ -60,7 +60,7 @@ OTHER = {"left": "right", "right": "left"}
 
 
 def _clearance(
-    passes: Sequence[Pass],
+    near: Sequence[Pass],
     wx: float,
     wy: float,
     wvx: float,
@@ -72,28 +72,35 @@ def _clearance(
     length: float,
     body: float,
     horizon: float,
-    reach: float,
     margin: float,
 ) -> float:
-    """Least room (m) between the stick or the body (radius `body`) and any obstacle over the
-    next `horizon` s, the robot's end moving at (wvx, wvy) and the person's at (ux, uy), the
-    stick keeping its `length`; obstacles beyond `reach` of the stick now are skipped. Room of
-    `margin` or more may be reported as a lower bound (the circle holding the obstacle)."""
-    best = math.inf
-    near = [p for p in passes if segment_distance(wx, wy, hx, hy, p.cx, p.cy) - p.extent < reach]
+    """Least room (m) between the stick or the body (radius `body`) and any obstacle of `near`
+    over the next `horizon` s, the robot's end moving at (wvx, wvy) and the person's at
+    (ux, uy), the stick keeping its `length`. Room of `margin` or more may be reported as a
+    lower bound (the circle holding the obstacle)."""
+    best, hypot = math.inf, math.hypot
     for j in range(1, SAMPLES + 1) if near else ():
         tau = horizon * j / SAMPLES
         ax, ay = wx + wvx * tau, wy + wvy * tau
-        dx, dy = unit(hx + ux * tau - ax, hy + uy * tau - ay)
+        sx, sy = hx + ux * tau - ax, hy + uy * tau - ay
+        n = hypot(sx, sy)  # unit(sx, sy), inline: the stick's direction then
+        dx, dy = (sx / n, sy / n) if n > 1e-12 else (0.0, 0.0)
         bx, by = ax + length * dx, ay + length * dy
+        sx, sy = bx - ax, by - ay
+        den = sx * sx + sy * sy
         for p in near:
-            d = segment_distance(ax, ay, bx, by, p.cx, p.cy) - p.extent  # <= the true gap
+            cx, cy = p.cx, p.cy
+            # segment_distance(ax, ay, bx, by, cx, cy) - extent, inline: <= the true gap
+            t = ((cx - ax) * sx + (cy - ay) * sy) / den if den > 0.0 else 0.0
+            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+            d = hypot(ax + t * sx - cx, ay + t * sy - cy) - p.extent
             if d < margin:
                 d = p.segment_gap(ax, ay, bx, by)
-            e = math.hypot(bx - p.cx, by - p.cy) - p.extent - body
+            e = hypot(bx - cx, by - cy) - p.extent - body
             if e < margin:
                 e = p.gap(bx, by) - body
-            best = min(best, d, e)
+            best = d if d < best else best  # min(best, d, e)
+            best = e if e < best else best
     return best
 
 
@@ -124,8 +131,12 @@ def guard_stick(
     length = math.hypot(hx - wx, hy - wy)
     if length < 1e-6:
         return vx, vy, False
+    # the obstacles the stick could reach in that time (those beyond are skipped)
     reach = T * (math.hypot(wvx, wvy) + max(math.hypot(vx, vy), 0.6)) + margin + body
-    room = _clearance(passes, wx, wy, wvx, wvy, hx, hy, vx, vy, length, body, T, reach, margin)
+    near = [p for p in passes if segment_distance(wx, wy, hx, hy, p.cx, p.cy) - p.extent < reach]
+    if not near:
+        return vx, vy, False
+    room = _clearance(near, wx, wy, wvx, wvy, hx, hy, vx, vy, length, body, T, margin)
     if room >= margin:
         return vx, vy, False
     ex, ey = (hx - wx) / length, (hy - wy) / length
@@ -133,7 +144,7 @@ def guard_stick(
     options += [(wvx - b * ey, wvy + b * ex) for b in SWINGS]
     best, best_room, best_dev = (vx, vy), room, math.inf
     for ux, uy in options:
-        r = _clearance(passes, wx, wy, wvx, wvy, hx, hy, ux, uy, length, body, T, reach, margin)
+        r = _clearance(near, wx, wy, wvx, wvy, hx, hy, ux, uy, length, body, T, margin)
         dev = math.hypot(ux - vx, uy - vy)
         if r >= margin and best_room >= margin:
             if dev < best_dev:

@@ -46,6 +46,17 @@ def first_obstacle_axis(scene: Scene, x: float, y: float) -> tuple[float, float,
     return ox, oy, (gx - ox) / n, (gy - oy) / n
 
 
+def _lane(scene: Scene, ob: Obstacle) -> tuple[float, float, float, float, float]:
+    """(o_x, o_y, along_x, along_y, reach) of an obstacle's lane: its centre (m), the unit
+    direction from it to the goal, and the half-width of the lane a person walking into it
+    must keep out of (its extent, the person's radius and `LANE_MARGIN`), m."""
+    ox, oy = ob.centre
+    gx, gy = scene.goal
+    n = math.hypot(gx - ox, gy - oy) or 1.0
+    reach = obstacle_extent(ob) + scene.person_radius + LANE_MARGIN
+    return ox, oy, (gx - ox) / n, (gy - oy) / n, reach
+
+
 class SideWalker:
     """Walks straight ahead or around the obstacles on one side, with the committed person's
     path-following and pacing; the velocity it returns changes by at most `max_accel`.
@@ -61,7 +72,8 @@ class SideWalker:
         self.cmd = (0.0, 0.0)
         self._t = 0.0
         self.scene: Scene | None = None
-        self._extents: list[tuple[Obstacle, float]] = []
+        # each obstacle's lane: centre (m), unit axis to the goal, half-width (m), made at reset
+        self._lanes: list[tuple[float, float, float, float, float]] = []
 
     def reset(self, scene: Scene, start: str, rng: np.random.Generator) -> None:
         """Plan both sides from the start; find the first obstacle's axis."""
@@ -73,7 +85,7 @@ class SideWalker:
             st.tf_map_robot, scene.wrist_xy, st.wrist_yaw, scene.stick_length
         )
         self.axis = first_obstacle_axis(scene, sx, sy)
-        self._extents = [(ob, obstacle_extent(ob)) for ob in scene.obstacles]
+        self._lanes = [_lane(scene, ob) for ob in scene.obstacles]
         self.cmd, self._t = (0.0, 0.0), 0.0
 
     def guard(
@@ -92,14 +104,9 @@ class SideWalker:
         hx, hy, _ = obs.tf_map_human
         sign = 0.0 if side is None else (1.0 if side == "left" else -1.0)
         moving = abs(obs.v_robot[0]) > ROBOT_MOVING
-        for ob, extent in self._extents:
-            ox, oy = ob.centre
-            gx, gy = sc.goal
-            n = math.hypot(gx - ox, gy - oy) or 1.0
-            ax, ay = (gx - ox) / n, (gy - oy) / n
+        for ox, oy, ax, ay, reach in self._lanes:
             behind = -((hx - ox) * ax + (hy - oy) * ay)
             lateral = -ay * (hx - ox) + ax * (hy - oy)
-            reach = extent + sc.person_radius + LANE_MARGIN
             if behind <= 0.0:
                 continue
             if sign and sign * lateral < reach and behind < CROSS_DISTANCE and moving:
