@@ -214,7 +214,7 @@ class CommittedHuman:
         `passes` and itself), or (-1, None)."""
         beyond = self.config.beyond
         for k, p in enumerate(self._passes):
-            if p.along(hx, hy) < beyond:
+            if (hx - p.cx) * p.dx + (hy - p.cy) * p.dy < beyond:  # p.along(hx, hy), inline
                 return k, p
         return -1, None
 
@@ -247,14 +247,16 @@ class CommittedHuman:
                 self.waypoints = self._plan(hx, hy)
         stalled = self._stalled(obs)
         key, p = self._active(hx, hy)
-        way = self._direction(obs, key, p, wrist, hx, hy)
+        wx, wy = wrist[0], wrist[1]
+        stick = unit(hx - wx, hy - wy)  # along the stick, from the robot's end to the person
+        way = self._direction(obs, key, p, wrist, stick, hx, hy)
         if way is None or (stalled and not (way[0] or way[1])):  # along the route
             tx, ty = self._route(p, hx, hy)
             way = unit(tx - hx, ty - hy)
         ux, uy = way
         if ux or uy:
             ux, uy = self._steer(wrist, hx, hy, ux, uy)
-            ux, uy, leading = self._lead_across(p, wrist, hx, hy, ux, uy)
+            ux, uy, leading = self._lead_across(p, wrist, stick, ux, uy)
             pull = self._pull(p, wrist, leading)
             lead = max(cfg.lead_speed, cfg.pull_speed) if stalled else None
             vx, vy = pace(
@@ -288,18 +290,25 @@ class CommittedHuman:
         return obs.t - self._moved_at >= STALL_TIME
 
     def _direction(
-        self, obs: Observation, key: int, p: Pass | None, wrist: Wrist, hx: float, hy: float
+        self,
+        obs: Observation,
+        key: int,
+        p: Pass | None,
+        wrist: Wrist,
+        stick: tuple[float, float],
+        hx: float,
+        hy: float,
     ) -> tuple[float, float] | None:
         """The unit direction they want to walk in: None along the route; or, letting the
         robot lead past the active obstacle `p` (`passes[key]`), back round the wrist and
-        then (0, 0): follow."""
+        then (0, 0): follow. `stick`: the unit vector from the robot's end to the person."""
         if p is None:
             return None
         wx, wy, wvx, wvy = wrist
         if wrong_way(p, wvx, wvy) or (wx - p.cx) * p.nx + (wy - p.cy) * p.ny <= 0.0:
             self._trail.discard(key)  # the robot is not on their side: no following it
             return None
-        ax, ay = unit(hx - wx, hy - wy)
+        ax, ay = stick
         back = -(ax * p.dx + ay * p.dy)  # > 0: the person is behind the robot's end
         along = p.along(hx, hy)
         abreast = abs(back) < ABREAST and along < 0.0
@@ -358,19 +367,19 @@ class CommittedHuman:
         return unit(ux, uy)
 
     def _lead_across(
-        self, p: Pass | None, wrist: Wrist, hx: float, hy: float, ux: float, uy: float
+        self, p: Pass | None, wrist: Wrist, stick: tuple[float, float], ux: float, uy: float
     ) -> tuple[float, float, bool]:
         """Lead the stick over: while the robot's end is behind the active obstacle and not yet
         clear of it on their side, and the stick runs more across the obstacle-goal axis than
         along it, take no step toward the goal: walk across toward the side, pulling the
         robot's end over at up to `insist_speed`. Returns the direction and whether they are
-        leading the stick over."""
+        leading the stick over. `stick`: the unit vector from the robot's end to the person."""
         if not self.lead_over or p is None:
             return ux, uy, False
         wx, wy, _, _ = wrist
         clear = (wx - p.cx) * p.nx + (wy - p.cy) * p.ny > p.extent + self.config.personal_space
         w_along = p.along(wx, wy)
-        ax, ay = unit(hx - wx, hy - wy)
+        ax, ay = stick
         abreast = abs(ax * p.dx + ay * p.dy) < ABREAST  # the stick more across the axis than along
         if clear or w_along > 0.0 or not abreast:
             return ux, uy, False

@@ -136,13 +136,19 @@ def round_point(p: Pass, hx: float, hy: float, tx: float, ty: float) -> tuple[fl
         ux, uy = unit(rx, ry)
         out = 2.0 * (R - dist) / R
         return hx + p.s * uy + out * ux, hy - p.s * ux + out * uy
-    if p.passes_on_side(hx, hy, tx, ty) and segment_distance(hx, hy, tx, ty, p.cx, p.cy) >= R:
+    # p.passes_on_side(hx, hy, x, y), inline: s * ((x - hx) * oy - (y - hy) * ox) < 0
+    s, cx, cy = p.s, p.cx, p.cy
+    ox, oy = cx - hx, cy - hy
+    if (
+        s * ((tx - hx) * oy - (ty - hy) * ox) < 0.0
+        and segment_distance(hx, hy, tx, ty, cx, cy) >= R
+    ):
         return tx, ty
     a = math.acos(R / dist)
     best = (tx, ty)
     for sgn in (1.0, -1.0):
         c, sn = math.cos(sgn * a), math.sin(sgn * a)
-        qx, qy = p.cx + R * (c * rx - sn * ry) / dist, p.cy + R * (sn * rx + c * ry) / dist
-        if p.passes_on_side(hx, hy, qx, qy):
+        qx, qy = cx + R * (c * rx - sn * ry) / dist, cy + R * (sn * rx + c * ry) / dist
+        if s * ((qx - hx) * oy - (qy - hy) * ox) < 0.0:
             best = (qx, qy)
     return best
