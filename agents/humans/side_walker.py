@@ -155,18 +155,14 @@ class SideWalker:
         """
         if side is None and self.scene is not None and self.scene.obstacles:
             _, _, ax, ay = self.axis
-            speed = min(
-                max(self.wrist_speed(obs, ax, ay), UNDECIDED_MIN_SPEED),
-                self.walk.preferred_speed,
-                undecided_speed,
-            )
-            tx, ty = speed * ax, speed * ay
             sc, body = self.scene, self.scene.person_radius
+            wrist = robot_end(obs, sc.wrist_xy)
+            along = wrist[2] * ax + wrist[3] * ay  # the robot's end's speed along the axis
+            speed = min(max(along, UNDECIDED_MIN_SPEED), self.walk.preferred_speed, undecided_speed)
+            tx, ty = speed * ax, speed * ay
             hx, hy, _ = obs.tf_map_human
             passes = self.sides["left"].passes
-            tx, ty, _ = guard_stick(
-                self.walk, passes, robot_end(obs, sc.wrist_xy), hx, hy, tx, ty, body
-            )
+            tx, ty, _ = guard_stick(self.walk, passes, wrist, hx, hy, tx, ty, body)
         else:
             tx, ty = self.sides[side or "left"].velocity(obs)
         tx, ty = self.guard(obs, tx, ty, side)
