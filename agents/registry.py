@@ -75,6 +75,7 @@ SECTIONS: dict[str, str] = {
     "responsive": "agents.humans.responsive:ResponsiveConfig",
     "switcher": "agents.humans.switcher:SwitcherConfig",
     "hesitant": "agents.humans.hesitant:HesitantConfig",
+    "gait": "agents.humans.gait:GaitConfig",
     "population": "agents.humans.population:PopulationConfig",
 }
 

@@ -123,6 +123,7 @@ class World(WorldOutcomes):
         self.outcome: Outcome | None = None
         self._events: list[Event] = []
         self._contacts: list[tuple[float, str, str]] = []
+        self._reached: tuple[float, float] | None = None
         self._static_names: dict[pymunk.Shape, str] = {}
         self.wheels = (0.0, 0.0)  # m/s, left and right wheel speeds after the ramp
         self._w_ctrl = 0.0  # rad/s, the yaw rate last given to the robot's control body

@@ -60,6 +60,9 @@ class WorldConfig:
     odom_noise_omega: float = 0.0  # rad/s, std of the noise on the odometry's yaw rate
     start_jitter_xy: float = 0.0  # m, std of a random shift of the start (world generator)
     start_jitter_theta: float = 0.0  # rad, std of a random turn of the robot at the start
+    rest_speed: float = 0.01  # m/s, base speed below which the robot counts as stopped
+    rest_omega: float = 0.02  # rad/s, base yaw rate below which the robot counts as stopped
+    goal_wait: float = 10.0  # s, most a trial waits for the robot's stop after the goal region
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -17,7 +17,12 @@ from agents.geometry import segment_distance
 if TYPE_CHECKING:
     from scenes.model import Obstacle
 
-__all__ = ["Pass", "obstacle_extent", "round_point", "segment_distance", "unit"]
+__all__ = ["BOUND_SLACK", "Pass", "obstacle_extent", "round_point", "segment_distance", "unit"]
+
+# m: a distance bound (the circle that holds an obstacle) settles a comparison without the exact
+# distance only when it clears the threshold by this much, far above any rounding of the two, so
+# the comparison comes out as the exact distance would have it
+BOUND_SLACK = 1e-9
 
 
 def obstacle_extent(ob: Obstacle) -> float:
@@ -83,6 +88,30 @@ class Pass:
                 inside = not inside
         return 0.0 if inside else best
 
+    def segment_gap(self, ax: float, ay: float, bx: float, by: float) -> float:
+        """Distance (m) from the segment a-b (the stick) to the obstacle's outline; 0 when it
+        touches or crosses it."""
+        if not self.outline:
+            return max(0.0, segment_distance(ax, ay, bx, by, self.cx, self.cy) - self.extent)
+        if self.gap(ax, ay) == 0.0:
+            return 0.0
+        pts = self.outline
+        best = math.inf
+        for (px, py), (qx, qy) in zip(pts, pts[1:] + pts[:1], strict=True):
+            d1 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+            d2 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+            d3 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+            d4 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+            if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+                return 0.0
+            best = min(
+                best,
+                segment_distance(ax, ay, bx, by, px, py),
+                segment_distance(px, py, qx, qy, ax, ay),
+                segment_distance(px, py, qx, qy, bx, by),
+            )
+        return best
+
     def along(self, px: float, py: float) -> float:
         """How far (m) (px, py) is past the obstacle toward the goal (< 0: behind it)."""
         return (px - self.cx) * self.dx + (py - self.cy) * self.dy
@@ -107,13 +136,19 @@ def round_point(p: Pass, hx: float, hy: float, tx: float, ty: float) -> tuple[fl
         ux, uy = unit(rx, ry)
         out = 2.0 * (R - dist) / R
         return hx + p.s * uy + out * ux, hy - p.s * ux + out * uy
-    if p.passes_on_side(hx, hy, tx, ty) and segment_distance(hx, hy, tx, ty, p.cx, p.cy) >= R:
+    # p.passes_on_side(hx, hy, x, y), inline: s * ((x - hx) * oy - (y - hy) * ox) < 0
+    s, cx, cy = p.s, p.cx, p.cy
+    ox, oy = cx - hx, cy - hy
+    if (
+        s * ((tx - hx) * oy - (ty - hy) * ox) < 0.0
+        and segment_distance(hx, hy, tx, ty, cx, cy) >= R
+    ):
         return tx, ty
     a = math.acos(R / dist)
     best = (tx, ty)
     for sgn in (1.0, -1.0):
         c, sn = math.cos(sgn * a), math.sin(sgn * a)
-        qx, qy = p.cx + R * (c * rx - sn * ry) / dist, p.cy + R * (sn * rx + c * ry) / dist
-        if p.passes_on_side(hx, hy, qx, qy):
+        qx, qy = cx + R * (c * rx - sn * ry) / dist, cy + R * (sn * rx + c * ry) / dist
+        if s * ((qx - hx) * oy - (qy - hy) * ox) < 0.0:
             best = (qx, qy)
     return best

@@ -38,7 +38,20 @@ class CommittedConfig:
             about m * pull_speed / tau: 0.05 m/s is about 30 N for 70 kg and tau = 0.12 s).
         insist_speed: while they lead the robot's end over to their side, how much faster than
             it they walk away from it along the stick, m/s (0.3 m/s asks for about 175 N, so
-            they pull with all of `WorldConfig.person_max_force`).
+            they pull with all of `WorldConfig.person_max_force`, which beats the robot's
+            grip: the paper's quasistatic model has both agents move the object); they keep it
+            up until they give way (`give_way`).
+        look_ahead: how far ahead they foresee the stick's sweep to keep it and their body
+            off obstacles (`agents.humans.foresight.guard_stick`), s; 0 never looks.
+        stick_margin: the room they keep between the stick (or their body) and an obstacle
+            over that look-ahead, m.
+        give_way: how long a robot headed past an obstacle on the other side may keep on
+            before they take its side (`agents.humans.foresight.GiveWay`), s; inf (the
+            default: `committed:left` keeps its side whatever the robot does) never; the
+            study population draws it (`population.give_way`).
+        side_lean: how much they lean to the side their end starts on, log-odds of LEFT per
+            metre of its offset from the obstacle-goal axis (`agents.humans.foresight.side_lean`);
+            0 weighs the sides evenly.
     """
 
     preferred_speed: float = 0.7  # m/s
@@ -52,6 +65,10 @@ class CommittedConfig:
     personal_space: float = 0.1  # m
     pull_speed: float = 0.05  # m/s
     insist_speed: float = 0.3  # m/s
+    look_ahead: float = 1.5  # s
+    stick_margin: float = 0.05  # m
+    give_way: float = math.inf  # s
+    side_lean: float = 0.0  # 1/m (log-odds per metre)
 
     def __post_init__(self) -> None:
         for name in ("preferred_speed", "max_accel", "waypoint_radius"):
@@ -67,7 +84,13 @@ class CommittedConfig:
             "personal_space",
             "pull_speed",
             "insist_speed",
+            "look_ahead",
+            "stick_margin",
         ):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
                 raise ValueError(f"{name}: expected a number >= 0, got {value}")
+        if not self.give_way >= 0:
+            raise ValueError(
+                f"give_way: expected a number >= 0 (s; inf: never), got {self.give_way}"
+            )
