@@ -159,12 +159,12 @@ def carry_config() -> IcmpcConfig:
     half the clearance of 0.2 m from an obstacle 2 (w_obs), a second of one bit of entropy 1
     (w_ent), a second at the geofence margin 20 (w_bound); no discount.
 
-    K = 1000 and T = 30 stay the default because the plan holds 15 Hz (66.7 ms) at them on
-    the study's 2-core machine: `bench/plan.py` times a plan at a median of 21 ms (p90 23 ms,
-    1.5 to 1.6 times the numpy MPPI floor's K = 1000, T = 15 step in the same run), and lab
-    trials plan at a median of 20 ms (p90 34 ms). That is measured with the machine shared;
-    on a machine so busy that the floor itself takes 35 to 50 ms, a plan takes 55 to 80 ms,
-    and `--set icmpc.samples=...` is the setting to lower.
+    K = 1000 and T = 30 stay the default because the plan holds 15 Hz (66.7 ms) at them on a
+    2-core laptop-class machine: `bench/plan.py` times a plan at a median of 21 ms (p90 23 ms,
+    1.5 to 1.6 times the numpy MPPI floor's K = 1000, T = 15 step in the same run), and the
+    24-participant study's trials plan at a median of 17 to 19 ms. On a machine so busy that
+    the floor itself takes 35 to 50 ms, a plan takes 55 to 80 ms; `--set icmpc.samples=...` is
+    the setting to lower (in simulation a late plan is only recorded, `plan_overrun`).
     """
     return IcmpcConfig(
         profile="carry",
