@@ -159,6 +159,13 @@ def carry_config() -> IcmpcConfig:
     half the clearance of 0.2 m from an obstacle 2 (w_obs), a second of one bit of entropy 1
     (w_ent), a second at the geofence margin 20 (w_bound); no discount.
 
+    w_ent = 1 is a trade-off, measured on the calibrated population (24 participants, study
+    seeds 0-3 and 7): at 1 the carry profile succeeds in 348 of 360 trials (the reference
+    profile 337) and the belief drops below 0.1 bit at 11.8 s on average (reference 9.4 s);
+    at 5 it succeeds in 358 of 360 and settles at 10.0 s, but then holds its own side against a
+    person on the keyboard who walks round the box's other side without feeling the stick
+    (`tests/test_carry.py` fails at 2.5 and 5). The default keeps the robot yielding.
+
     K = 1000 and T = 30 stay the default because the plan holds 15 Hz (66.7 ms) at them on a
     2-core laptop-class machine: `bench/plan.py` times a plan at a median of 21 ms (p90 23 ms,
     1.5 to 1.6 times the numpy MPPI floor's K = 1000, T = 15 step in the same run), and the
