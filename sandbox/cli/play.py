@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 
+from agents.registry import AGENTS, known_specs
 from sandbox.cli.common import add_settings_arguments, positive_float, positive_int, seed
 
 HELP = "open the interactive sandbox: walk the person with the keyboard or a gamepad"
@@ -28,8 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--robot",
         default=None,
-        help="robot controller: icmpc, vanilla, icmpc:paper, straight, stop, teleop "
-        "(default: icmpc)",
+        help=f"robot controller: {', '.join(known_specs(AGENTS))} (default: icmpc)",
     )
     p.add_argument(
         "--human",
