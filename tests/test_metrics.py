@@ -129,9 +129,40 @@ def test_metrics_of_a_recorded_trial(recordings_dir) -> None:  # type: ignore[no
         assert m["side"] == "left" and m["sides"] == ["left"]
     assert m["entropy_source"] == "observer"  # the straight robot reports no belief
     assert 0.0 <= m["entropy_mean_bits"] <= 1.0
+    assert m["entropy_mean_observer_bits"] == m["entropy_mean_bits"]  # the same yardstick
+    assert m["t_low_entropy_observer_s"] == m["t_low_entropy_s"]
     assert math.isfinite(m["accel_mps2"]) and m["accel_mps2"] >= 0.0
     assert m["path_stick_m"] > 1.0 and m["clearance_stick_m"] >= 0.0
     assert m["force_hand_max_n"] >= m["force_hand_p95_n"] >= 0.0
     assert m["plan_ms_median"] is None and m["plans"] == 0
     s = trial_series(rec)
     assert len(s["entropy_binned"]) == 200 and len(s["stick_xy"]) > 10
+
+
+def test_a_controller_with_its_own_belief_is_also_measured_by_the_released_inference(
+    recordings_dir,
+) -> None:  # type: ignore[no-untyped-def]
+    # the paper profile believes by the paper's model: its own entropy is reported as the
+    # agent's, and the released inference's, recomputed from the recording, beside it
+    from agents.recording import load_recording
+    from agents.spec import TrialSpec
+    from sandbox.analysis import recorded
+    from sandbox.analysis.metrics import observer_entropy, trial_metrics
+    from sandbox.trial import build_trial
+    from scenes.loader import load_scene
+
+    spec = TrialSpec(
+        robot="icmpc:paper",
+        human="committed:left",
+        start="side",
+        out=str(recordings_dir),
+        max_time=12.0,
+    )
+    rec = load_recording(build_trial(spec).run().recording)
+    m = trial_metrics(rec)
+    assert m["entropy_source"] == "agent"
+    lab = load_scene("lab")
+    t, h = observer_entropy(rec, lab, recorded.stick_poses(rec, lab))
+    assert len(t) == int(rec.decided.sum()) and ((h >= 0.0) & (h <= 1.0)).all()
+    assert m["entropy_mean_observer_bits"] == pytest.approx(float(np.mean(h)))
+    assert m["entropy_mean_observer_bits"] != pytest.approx(m["entropy_mean_bits"], abs=1e-3)

@@ -26,7 +26,10 @@
 * `entropy_source` ("agent" when the controller reported its belief, "observer" when it was
   recomputed from the recording with the released inference, None otherwise);
   `entropy_mean_bits`, `t_low_entropy_s` (the first time from which the entropy stays below
-  0.1 bit until the end of the trial; None if it never does).
+  0.1 bit until the end of the trial; None if it never does). `entropy_mean_observer_bits`,
+  `t_low_entropy_observer_s`: the same by the released inference recomputed from the recording
+  for every controller, so that conditions whose controllers believe by different models
+  compare on one yardstick (None for scenes with other than one obstacle).
 * `zigzags`: lateral reversals of the stick centre (across the obstacle-goal axis of the first
   obstacle on the way) before that obstacle is passed, with a 5 cm hysteresis.
 * `plan_ms_median`, `plan_ms_p99`, `deadline_misses` (plans slower than 1000 / control_hz ms),
@@ -119,8 +122,19 @@ def entropy(
     if got is not None:
         t, h = got
         return "agent", t, h.reshape(len(t), -1)[:, 0]
+    t, h = observer_entropy(rec, scene, stick)
+    return ("observer" if len(t) else None), t, h
+
+
+def observer_entropy(
+    rec: Recording, scene: Scene, stick: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(t (m,), H (m,)) in bits: the released inference (`reference.posterior`) applied to the
+    recording at the planning rate, whatever the controller believed (one yardstick for every
+    condition); empty for scenes with other than one obstacle. Object = stick centre, human
+    action = the tracked velocity, robot action = the odometry speed along the base heading."""
     if len(scene.obstacles) != 1 or len(rec.t) == 0:
-        return None, np.zeros(0), np.zeros(0)
+        return np.zeros(0), np.zeros(0)
     from agents.icmpc import reference
 
     idx = np.flatnonzero(rec.decided) if rec.decided.any() else np.arange(len(rec.t))
@@ -131,7 +145,7 @@ def entropy(
     post = reference.posterior(
         stick[idx, :2], v_human, v_robot, scene.obstacles[0].centre, scene.goal
     )
-    return "observer", rec.t[idx], reference.entropy_bits(post)
+    return rec.t[idx], reference.entropy_bits(post)
 
 
 def plan_stats(rec: Recording) -> dict[str, Any]:
@@ -193,10 +207,30 @@ def trial_metrics(rec: Recording, scene: Scene | None = None) -> dict[str, Any]:
         "entropy_source": source,
         "entropy_mean_bits": float(np.mean(h)) if h.size else None,
         "t_low_entropy_s": signals.time_to_stay_below(t_h, h, LOW_ENTROPY_BITS),
+        **_observer_metrics(rec, scene, stick, source, t_h, h),
         "zigzags": zigzags(stick[:, :2], scene),
         **plan_stats(rec),
     }
     return out
+
+
+def _observer_metrics(
+    rec: Recording,
+    scene: Scene,
+    stick: np.ndarray,
+    source: str | None,
+    t: np.ndarray,
+    h: np.ndarray,
+) -> dict[str, float | None]:
+    """`entropy_mean_observer_bits`, `t_low_entropy_observer_s`: the entropy metrics by the
+    released inference for every controller (the same numbers as the others when the entropy
+    already is the observer's)."""
+    if source != "observer":
+        t, h = observer_entropy(rec, scene, stick)
+    return {
+        "entropy_mean_observer_bits": float(np.mean(h)) if h.size else None,
+        "t_low_entropy_observer_s": signals.time_to_stay_below(t, h, LOW_ENTROPY_BITS),
+    }
 
 
 def _outcome_from_meta(d: dict[str, Any]):  # type: ignore[no-untyped-def]

@@ -29,6 +29,8 @@ LABELS = {
     "vanilla": "Vanilla-MPC",
     "vanilla:paper": "Vanilla-MPC (paper)",
     "vrnn": "VRNN",
+    "icmpc:carry": "IC-MPC (carry)",
+    "vanilla:carry": "Vanilla-MPC (carry)",
 }
 
 # metric key -> (label, unit, successful trials only, lower is better)
@@ -38,6 +40,7 @@ METRICS: dict[str, tuple[str, str, bool, bool | None]] = {
     "accel_mps2": ("Acceleration", "m/s²", True, True),
     "t_low_entropy_s": ("Time to entropy < 0.1 bit", "s", True, True),
     "entropy_mean_bits": ("Mean entropy", "bit", False, True),
+    "t_low_entropy_observer_s": ("Time to entropy < 0.1 bit, released inference", "s", True, True),
     "zigzags": ("Zig-zags before the obstacle", "", False, True),
     "path_stick_m": ("Stick path length", "m", True, None),
     "clearance_stick_m": ("Min. stick clearance", "m", False, None),
