@@ -240,6 +240,8 @@ def _sim_runner(run_dir: Path, meta: dict[str, Any], spec: TrialSpec) -> Episode
     scene = scene_from_record(meta, str(run_dir / "meta.json"))
     overrides = dict(spec.overrides)
     world = {k: v for k, v in (meta.get("world") or {}).items() if k not in MOVED_TO_SCENE}
+    if meta.get("world") and "goal_wait" not in meta["world"]:
+        world["goal_wait"] = 0.0  # recorded before the robot's stop ended trials: the old rule
     overrides["world"] = {**overrides.get("world", {}), **world}
     overrides["loop"] = {**overrides.get("loop", {}), **dict(meta["loop"])}
     spec = spec.but(

@@ -13,6 +13,7 @@ from dataclasses import dataclass, fields
 _ZERO_OK = frozenset(
     {
         "start_jitter_xy",
+        "goal_wait",
         "start_jitter_theta",
         "stick_solver_mass",
         "stick_solver_moment",
@@ -62,7 +63,9 @@ class WorldConfig:
     start_jitter_theta: float = 0.0  # rad, std of a random turn of the robot at the start
     rest_speed: float = 0.01  # m/s, base speed below which the robot counts as stopped
     rest_omega: float = 0.02  # rad/s, base yaw rate below which the robot counts as stopped
-    goal_wait: float = 10.0  # s, most a trial waits for the robot's stop after the goal region
+    # s, most a trial waits for the robot's stop after the goal region; 0: the trial ends when
+    # the stick first reaches it (the rule of recordings made before the stop ended trials)
+    goal_wait: float = 10.0
 
     def __post_init__(self) -> None:
         for f in fields(self):

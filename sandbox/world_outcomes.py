@@ -28,7 +28,9 @@ on out of the region before the robot stops, or a robot that has not stopped `go
 after the stick reached the region, ends the trial then (as an experimenter would); so does a
 contact or the stick leaving the workspace after the stick reached the region, which no longer
 makes the trial a failure (the object had reached the goal; in the study the experimenter ended
-the trial there). The outcome's cause names the rule that ended the trial.
+the trial there). The outcome's cause names the rule that ended the trial. `goal_wait = 0` is
+the rule of recordings made before this one: the trial ends, a success, in the tick the stick
+first reaches the region (no `goal_region` event); `check` applies it to them.
 
 Events (see `World.drain_events`): `contact` when the robot touches the person (stamped with the
 physics step), `wrist_limit` when the wrist yaw reaches a stop (stamped with the tick),
@@ -123,6 +125,9 @@ class WorldOutcomes:
                 return failure
             if not self._reach_goal():
                 return None
+            if self.config.goal_wait == 0.0:  # the trial ends as the stick reaches the region
+                d = self._reached[1] if self._reached is not None else 0.0
+                return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
         return self._judge_goal(failure)
 
     def _failure(self) -> Outcome | None:
@@ -173,8 +178,9 @@ class WorldOutcomes:
         if d > r:
             return False
         self._reached = (self.t, d)
-        cause = f"the stick came within {d:.3f} m of the goal (goal region: within {r:g} m)"
-        self._events.append(Event(self.t, "goal_region", cause))
+        if self.config.goal_wait > 0.0:  # at 0 the outcome itself marks it
+            cause = f"the stick came within {d:.3f} m of the goal (goal region: within {r:g} m)"
+            self._events.append(Event(self.t, "goal_region", cause))
         return True
 
     def _judge_goal(self, failure: Outcome | None) -> Outcome | None:

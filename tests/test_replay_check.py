@@ -123,3 +123,33 @@ def test_a_meta_json_of_another_shape_is_one_line_for_check_and_replay(
         assert code == 2 and message in err and err.count("\n") == 1, err
     else:
         assert code == 0
+
+
+def test_a_recording_made_before_the_robot_stop_ended_trials_reproduces(
+    recordings_dir: Path, capsys
+) -> None:  # type: ignore[no-untyped-def]
+    # such a recording ended in the tick the stick reached the goal region, and its world
+    # settings have no goal_wait: check re-simulates it by that rule (goal_wait = 0)
+    spec = TrialSpec(
+        robot="icmpc",
+        human="committed:left",
+        start="behind",
+        seed=3,
+        max_time=40.0,
+        out=str(recordings_dir),
+        overrides={"world": {"goal_wait": 0.0}},
+    )
+    result = build_trial(spec).run()
+    assert result.outcome is not None and result.outcome.kind == "goal"
+    assert result.outcome.cause.startswith("the stick came within")
+    run_dir = Path(result.recording)
+    rec = load_recording(run_dir)
+    assert not [e for e in rec.events if e.kind == "goal_region"]
+    now = build_trial(spec.but(out=None, overrides={})).run().outcome
+    assert now is not None and now.kind == "goal" and now.t > result.outcome.t  # waits for the stop
+    meta_path = run_dir / "meta.json"
+    meta = json.loads(meta_path.read_text())
+    del meta["world"]["goal_wait"]
+    meta_path.write_text(json.dumps(meta))
+    assert main(["check", str(run_dir)]) == 0
+    assert "reproduced" in capsys.readouterr().out
