@@ -123,10 +123,10 @@ class WorldOutcomes:
         if self._reached is None:
             if failure is not None:
                 return failure
-            if not self._reach_goal():
+            d = self._reach_goal()
+            if d is None:
                 return None
             if self.config.goal_wait == 0.0:  # the trial ends as the stick reaches the region
-                d = self._reached[1] if self._reached is not None else 0.0
                 return Outcome("goal", f"the stick came within {d:.3f} m of the goal", self.t)
         return self._judge_goal(failure)
 
@@ -169,19 +169,20 @@ class WorldOutcomes:
         (ax, ay), (bx, by), (gx, gy) = self.wrist_end, self.hand_end, self.scene.goal
         return segment_distance(ax, ay, bx, by, gx, gy)
 
-    def _reach_goal(self) -> bool:
-        """Whether the stick is in the goal region now; records the `goal_region` event."""
+    def _reach_goal(self) -> float | None:
+        """How near the stick is to the goal (m) if it is in the goal region now, else None;
+        records the `goal_region` event."""
         (gx, gy), (sx, sy), reach = self.scene.goal, self.stick_xy, self._goal_reach
         if (sx - gx) * (sx - gx) + (sy - gy) * (sy - gy) > reach * reach:
-            return False  # the stick's centre is too far for any part of it to be in the region
+            return None  # the stick's centre is too far for any part of it to be in the region
         d, r = self._goal_distance(), self.scene.goal_radius
         if d > r:
-            return False
+            return None
         self._reached = (self.t, d)
         if self.config.goal_wait > 0.0:  # at 0 the outcome itself marks it
             cause = f"the stick came within {d:.3f} m of the goal (goal region: within {r:g} m)"
             self._events.append(Event(self.t, "goal_region", cause))
-        return True
+        return d
 
     def _judge_goal(self, failure: Outcome | None) -> Outcome | None:
         """The `goal` outcome, the stick having reached the goal region: at the robot's stop,

@@ -397,42 +397,27 @@ def test_without_the_wrist_stops_the_person_behind_leads_the_robot_right() -> No
     # the known behind/right case (with the stops the team passes LEFT at every seed), with a
     # wrist that has no yaw stops: the person set on the right now gets their side, though not
     # every time (the free stick also lets the robot's turn swing them left, or into the box)
-    pytest.importorskip("pymunk")
-    from agents.spec import TrialSpec
-    from sandbox.trial import build_trial
-
     lab = load_scene("lab")
     free = dataclasses.replace(lab, wrist_yaw_limits=(-math.pi, 2.0 * math.pi))
     right = 0
     for seed in range(4):
-        spec = TrialSpec(
-            robot="icmpc",
-            human="committed:right",
-            start="behind",
-            out=None,
-            max_time=40.0,
-            seed=seed,
-        )
-        run = build_trial(spec, scene=free)
-        run.reset()
-        w = 0.0
-        while not run.done:
-            tick = run.step()
-            if tick.decided and "winding" in tick.info:
-                w = tick.info["winding"][0]
-        right += run.outcome is not None and run.outcome.kind == "goal" and w >= 0.25
+        outcome, entropy = committed_lab_trial("behind", "right", free, seed)
+        w = entropy[-1, 2] if len(entropy) else 0.0
+        right += outcome is not None and outcome.kind == "goal" and w >= 0.25
     assert right >= 2, right
 
 
-def assert_reaches_the_goal_on_the_side(start: str, side: str, scene: Any = None) -> None:
-    """IC-MPC (reference) with `committed:side` from `start` ends at the goal, the stick past
-    the obstacle on the person's side and the belief settled after it."""
+def committed_lab_trial(
+    start: str, side: str, scene: Any = None, seed: int = 0
+) -> tuple[Any, np.ndarray]:
+    """IC-MPC (reference) with `committed:side` from `start`, 40 s at most: the outcome and,
+    per plan, (t s, entropy bits, winding of the stick centre) `(n, 3)`."""
     pytest.importorskip("pymunk")
     from agents.spec import TrialSpec
     from sandbox.trial import build_trial
 
     spec = TrialSpec(
-        robot="icmpc", human=f"committed:{side}", start=start, out=None, max_time=40.0, seed=0
+        robot="icmpc", human=f"committed:{side}", start=start, out=None, max_time=40.0, seed=seed
     )
     run = build_trial(spec, scene=scene)
     run.reset()
@@ -441,8 +426,15 @@ def assert_reaches_the_goal_on_the_side(start: str, side: str, scene: Any = None
         tick = run.step()
         if tick.decided and "entropy_bits" in tick.info:
             entropy.append((tick.t, tick.info["entropy_bits"], tick.info["winding"][0]))
-    assert run.outcome is not None and run.outcome.kind == "goal", run.outcome
-    t, h, w = np.array(entropy).T
+    return run.outcome, np.array(entropy).reshape(-1, 3)
+
+
+def assert_reaches_the_goal_on_the_side(start: str, side: str, scene: Any = None) -> None:
+    """IC-MPC (reference) with `committed:side` from `start` ends at the goal, the stick past
+    the obstacle on the person's side and the belief settled after it."""
+    outcome, entropy = committed_lab_trial(start, side, scene)
+    assert outcome is not None and outcome.kind == "goal", outcome
+    t, h, w = entropy.T
     # the person's side: LEFT is w < 0 (the stick centre round the +x side), RIGHT w > 0
     assert np.sign(w[-1]) == (-1.0 if side == "left" else 1.0) and abs(w[-1]) >= 0.25, w[-1]
     after = np.abs(w) >= 0.25  # the stick has passed the obstacle

@@ -3,10 +3,7 @@ with the spread over seeds and confidence intervals, the significance pattern of
 tests against the simulated one, VRNN as an out-of-sample prediction, the failures, and the
 budget (`report.md`, `table.md`, `calibration.png`, `check.json`).
 
-Intervals: the simulated figure is pooled over the held-out seeds' trials; its 95 % interval is
-a t interval (4 df for 5 seeds) over the seeds' own figures, each seed a study of 24 new
-participants. The paper's intervals are a Wilson interval for its success rate (72 trials) and
-mean ± 1.96 sd / sqrt(n) over its successful trials for time and acceleration.
+The figures, their intervals and the tables are `sandbox.simstudy.calibration_tables`'s.
 """
 
 import json
