@@ -115,6 +115,10 @@ class IcmpcConfig:
     person_tau: float = 1.0  # s, carry: the person's velocity turns to their intent (0: held)
     person_speed: float = 0.5  # m/s, carry: the least speed of the person's intent
     person_lean: float = 0.02  # carry: |P(LEFT) - P(RIGHT)| from which the intent is firm
+    side_margin: float = -1.0  # cost, carry: a plan keeps its passing sides unless another
+    # side's best sample is cheaper by more than this (< 0: every sample averaged, no sides)
+    person_window: float = 0.0  # s, carry: span of the person's velocity the rollouts start
+    # from (at most velocity_window: the belief's own)
     velocity_window: float = 0.1  # s, finite-difference span of the person's velocity
     human_velocity: str = "difference"  # "difference" (the study) or "measured" (obs field)
     show_rollouts: int = 30  # sampled rollouts copied into Decision.info
@@ -138,9 +142,8 @@ class IcmpcConfig:
         )
         for name in _NON_NEGATIVE:
             _check(getattr(self, name) >= 0, name, "a number >= 0", getattr(self, name))
-        _check(
-            self.velocity_window >= 0, "velocity_window", "a duration >= 0 s", self.velocity_window
-        )
+        for name in ("velocity_window", "person_window"):
+            _check(getattr(self, name) >= 0, name, "a duration >= 0 s", getattr(self, name))
         _check(self.show_rollouts >= 0, "show_rollouts", "an integer >= 0", self.show_rollouts)
 
 
@@ -184,6 +187,9 @@ def carry_config() -> IcmpcConfig:
         w_goal=3.3,
         w_bound=20.0,
         clearance=0.2,
+        temperature=0.15,
+        side_margin=0.0,
+        person_window=1.0,
     )
 
 

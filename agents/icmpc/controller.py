@@ -155,6 +155,7 @@ class IcmpcAgent:
         self.rollout_model, self.cost, self.mppi = _planner(cfg, scene, rng)
         self.tracker = winding.WindingTracker(self.obstacles, self.goal)
         self.velocity = VelocityEstimator(cfg.velocity_window)
+        self.pace = VelocityEstimator(cfg.person_window)
 
     RETUNABLE = ("w_obs", "w_ent", "w_goal", "clearance", "samples", "temperature")
 
@@ -203,9 +204,10 @@ class IcmpcAgent:
             info.update(stopped=True, plan_ms=1e3 * (time.perf_counter() - t0))
             return Decision(STOP, info)
         if isinstance(self.rollout_model, TeamRollout):
-            state0 = self.rollout_model.start(obs.tf_map_robot, obs.v_robot, obs.wrist_yaw, v_h)
+            v_pace = self._person_pace(obs, v_h)
+            state0 = self.rollout_model.start(obs.tf_map_robot, obs.v_robot, obs.wrist_yaw, v_pace)
             self.rollout_model.intent = person_intent(
-                self.config, self.obstacles, self.goal, p_now, w_now, v_h, state0[UX : UY + 1]
+                self.config, self.obstacles, self.goal, p_now, w_now, v_pace, state0[UX : UY + 1]
             )
         else:
             state0 = np.array([x, y, th])
@@ -220,6 +222,14 @@ class IcmpcAgent:
             return (float(obs.v_map_human[0]), float(obs.v_map_human[1]))
         hx, hy, _ = obs.tf_map_human
         return self.velocity.update(obs.t - obs.mocap_age, hx, hy)
+
+    def _person_pace(self, obs: Observation, v_h: tuple[float, float]) -> tuple[float, float]:
+        """The person's velocity the carry rollouts start from: over `person_window` s (a
+        person who walks in bursts keeps their heading through the pauses), or `v_h`."""
+        if self.config.person_window <= self.config.velocity_window:
+            return v_h
+        hx, hy, _ = obs.tf_map_human
+        return self.pace.update(obs.t - obs.mocap_age, hx, hy)
 
     def _done(self, obs: Observation, obj: tuple[float, float, float]) -> bool:
         """The stop rule. Reference: the release's (the base within `stop_base_radius` of the
@@ -351,6 +361,8 @@ def _planner(cfg: IcmpcConfig, scene: Scene, rng: np.random.Generator) -> tuple[
             with_yaw=False,
         )
         cost = TeamCost(team_weights(cfg), scene_shapes(scene))
+        if cfg.side_margin >= 0:
+            common.update(classes=cost.sides, switch_margin=cfg.side_margin)
     else:
         model = StickRollout(cfg.dt)
         cost = PaperCost(cfg.w_obs, cfg.w_ent, cfg.w_goal, cfg.clearance, cfg.discount, cfg.w_bound)

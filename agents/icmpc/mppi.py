@@ -11,6 +11,12 @@ The problem is passed in, as in pytorch_mppi: a dynamics model and a cost. One `
 5. weights w_k = softmax(-(S_k - min S) / lambda) and updates U <- U + sum_k w_k eps_k;
 6. returns U[0], clamped to the bounds.
 
+With `classes` (a label per sample, e.g. the side it passes each obstacle on) the update of
+step 5 averages one class only: the class of the cheapest sample, or the class kept from the
+last step while its cheapest sample costs no more than `switch_margin` above the cheapest of
+all. Averaging two ways round an obstacle gives a plan between them, straight at it; the
+samples of one class average to a plan that goes one way (a homotopy-class choice).
+
 No Python loop over samples. The dynamics is either a per-step function `f(state, u, t)` (a
 loop over the T steps) or, faster, a whole-horizon `rollout(state0, V) -> states` that the
 caller vectorises over time (cumulative sums for a unicycle).
@@ -41,8 +47,10 @@ TerminalCostFn = Callable[[FloatArray], FloatArray]
 """`terminal_cost(final states (K, n)) -> (K,)`."""
 CostFn = Callable[[FloatArray, FloatArray], FloatArray]
 """`cost(states (K, T, n), V (K, T, m)) -> (K,)`, a whole-trajectory cost."""
+ClassFn = Callable[[FloatArray], NDArray[np.int64]]
+"""`classes(states (K, T, n)) -> (K,)` integer labels, called after the cost."""
 
-__all__ = ["Mppi", "MppiError", "MppiStep", "CostFn", "RolloutFn", "StepFn", "Workspace"]
+__all__ = ["ClassFn", "Mppi", "MppiError", "MppiStep", "CostFn", "RolloutFn", "StepFn", "Workspace"]
 
 
 class MppiError(RuntimeError):
@@ -81,7 +89,7 @@ class MppiStep:
         states: rollout states after each step, `(K, T, n)`.
         costs: total cost S_k with the perturbation term, `(K,)` (non-finite entries are +inf).
         perturbation: lambda sum_t U_t' Sigma^-1 eps_kt, `(K,)`.
-        weights: softmax weights, `(K,)`, summing to 1.
+        weights: softmax weights, `(K,)`, summing to 1 (zero outside the chosen class).
         U_prior: the shifted plan the samples were drawn around, `(T, m)`.
         nonfinite: how many sample costs were non-finite.
     """
@@ -94,6 +102,7 @@ class MppiStep:
     weights: FloatArray
     U_prior: FloatArray
     nonfinite: int
+    chosen: int | None = None
 
 
 def _matrix(sigma: ArrayLike) -> FloatArray:
@@ -125,6 +134,10 @@ class Mppi:
         rng: the only source of randomness.
         U_init: initial plan `(T, m)`; default one draw from N(0, Sigma) per step, unclamped.
         u_init: control appended by the shift when `command` gets no `u_last`; default zeros.
+        classes: labels of the samples `(K,)` from their rollouts; the update averages one
+            class (see the module's docstring). None: every sample.
+        switch_margin: cost units; the kept class stays while its best is within this of the
+            best of all.
     """
 
     def __init__(
@@ -145,6 +158,8 @@ class Mppi:
         discount: float = 1.0,
         U_init: ArrayLike | None = None,
         u_init: ArrayLike | None = None,
+        classes: ClassFn | None = None,
+        switch_margin: float = 0.0,
     ) -> None:
         self.sigma = _matrix(noise_sigma)
         m = self.sigma.shape[0]
@@ -173,6 +188,10 @@ class Mppi:
         self.running_cost, self.terminal_cost, self.cost = running_cost, terminal_cost, cost
         self.discounts = self.gamma ** np.arange(self.T, dtype=np.float64)
         self.u_init = np.zeros(m) if u_init is None else np.asarray(u_init, float).reshape(m)
+        if not switch_margin >= 0:
+            raise ValueError(f"switch_margin: expected a cost >= 0, got {switch_margin}")
+        self.classes, self.switch_margin = classes, float(switch_margin)
+        self.kept: int | None = None
         self.U: FloatArray = np.zeros((self.T, m))
         self.last: MppiStep | None = None
         self._ws = Workspace()
@@ -188,6 +207,7 @@ class Mppi:
                 raise ValueError(f"U_init: expected shape {(self.T, self.m)}, got {U.shape}")
             self.U = U.copy()
         self.last = None
+        self.kept = None
 
     def _noise(self, k: int, buf: FloatArray | None = None) -> FloatArray:
         """`k` noise sequences `(k, T, m)` ~ N(0, Sigma), drawn into `buf` when given."""
@@ -266,13 +286,29 @@ class Mppi:
         if nonfinite:
             costs = np.where(finite, costs, np.inf)
         w = np.exp(-(costs - costs.min()) / self.lam)
+        chosen = None
+        if self.classes is not None:
+            labels = np.asarray(self.classes(states))
+            chosen = self._choose(labels, costs)
+            w[labels != chosen] = 0.0
         w /= w.sum()
         U_new = U + (w @ eps.reshape(self.K, -1)).reshape(self.T, self.m)
         if not np.all(np.isfinite(U_new)):
             raise MppiError("the MPPI update is non-finite (a NaN control or state)")
-        self.U = U_new
-        self.last = MppiStep(V, eps, states, costs, perturbation, w, U, nonfinite)
+        self.U, self.kept = U_new, chosen
+        self.last = MppiStep(V, eps, states, costs, perturbation, w, U, nonfinite, chosen)
         return self.clamp(U_new[0])
+
+    def _choose(self, labels: NDArray[np.int64], costs: FloatArray) -> int:
+        """The class the update averages: the cheapest sample's, or the kept one if its best
+        is within `switch_margin` of it (labels `(K,)`, costs `(K,)` with +inf for none)."""
+        best = int(labels[int(np.argmin(costs))])
+        if self.kept is None or self.kept == best:
+            return best
+        mine = costs[labels == self.kept]
+        if mine.size and mine.min() <= costs.min() + self.switch_margin:
+            return self.kept
+        return best
 
     def plan_rollout(self, state: ArrayLike) -> FloatArray:
         """States `(T, n)` along the current plan U (clamped) from `state` `(n,)`."""

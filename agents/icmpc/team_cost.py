@@ -322,6 +322,21 @@ class TeamCost:
         out: FloatArray = paper.entropy_of_rollout(p, both, np.zeros(2), w, self.obstacles, goal)
         return out
 
+    def sides(self, states: FloatArray) -> IntArray:
+        """The passing sides of each rollout `(K,)`: bit i is set where the stick centre's
+        winding number about obstacle i at the horizon's end (the trial's so far plus the
+        rollout's) is >= 0, the LEFT = -1 side being clear of it (`Mppi(classes=...)`)."""
+        K, T = states.shape[:2]
+        p = np.empty((K, T + 1), dtype=np.complex128)
+        p[:, 0] = complex(self.s0[PX], self.s0[PY])
+        p[:, 1:].real, p[:, 1:].imag = states[..., PX], states[..., PY]
+        out = np.zeros(K, dtype=np.int64)
+        for i, (ox, oy) in enumerate(self.obstacles):
+            r = p - complex(ox, oy)
+            turns = _turn_angle(r[:, 1:] * np.conj(r[:, :-1])).sum(axis=1) / (2.0 * math.pi)
+            out |= (turns + self.w_now[i] >= 0.0).astype(np.int64) << i
+        return out
+
     def breakdown(self, states: FloatArray, V: FloatArray) -> dict[str, FloatArray]:
         """The weighted terms of each sample's cost, `(K,)` each: obs, bound, ent, goal."""
         k = self.k
