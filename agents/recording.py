@@ -124,7 +124,8 @@ class RunRecorder:
             **meta,
         }
         self._write_meta()
-        self._fh = open(path / "ticks.jsonl", "w", encoding="utf-8")  # noqa: SIM115
+        # binary: the lines are made as ASCII bytes (agents.recording_lines), written as made
+        self._fh = open(path / "ticks.jsonl", "wb")  # noqa: SIM115
         self._pending.clear()
         self._last_flush = time.monotonic()
 
@@ -143,7 +144,10 @@ class RunRecorder:
             return
         # what the tick's own objects do not fix (the decision info) is copied now
         pending = self._pending
-        pending.append((tick, self._lines.tail(tick)))
+        if tick.decided or tick.events or tick.outcome is not None:
+            pending.append((tick, self._lines.tail(tick)))
+        else:  # most ticks: nothing beyond the numbers (the test `tail` makes, first)
+            pending.append((tick, None))
         if len(pending) >= BATCH:
             self._drain()
         if time.monotonic() - self._last_flush >= 1.0:
@@ -162,8 +166,7 @@ class RunRecorder:
         a line is never cut by one)."""
         pending = self._pending
         if pending:
-            line = self._lines.line
-            text = "".join([line(tick, tail) + "\n" for tick, tail in pending])
+            text = self._lines.block(pending)
             try:
                 self._fh.write(text)
             finally:

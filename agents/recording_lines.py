@@ -2,17 +2,19 @@
 
 `TickLines.tail(tick)` takes what a line holds beyond the tick's numbers (the decision info,
 rounded, on planning ticks; the events; the outcome) as plain JSON-ready values, so that a line
-can be made later from the tick and its tail. `TickLines.line(tick, tail)` makes the line: the
-usual tick by one %-format of a template made once per truth layout, anything else through
+can be made later from the tick and its tail. `TickLines.block(pending)` makes the lines of a
+batch of (tick, tail) pairs as the bytes of the file (`line(tick, tail)`: one line as text):
+the usual tick by one %-format of a template made once per truth layout, anything else through
 `json.dumps` of `row(tick, tail)`. Both give the same values back: `%.6f` is the same correctly
-rounded decimal as `round(x, 6)`; commands keep their full `repr`.
+rounded decimal as `round(x, 6)`; commands keep their full `repr`. The templates are bytes (a
+line is ASCII: `json.dumps` escapes the rest), which format about a sixth faster than text.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -25,7 +27,9 @@ DIGITS = 6
 SMALL = 32  # entries of Decision.info with at most this many numbers are recorded by default
 
 _Gather = Callable[[Tick], tuple[Any, ...]]
-_Plan = tuple[str, _Gather, int]  # template, gatherer, number of values
+# the line's template up to its truth (bytes), the same closed with its newline, the gatherer and
+# the number of values
+_Plan = tuple[bytes, bytes, _Gather, int]
 
 
 def _r(x: float) -> float | None:
@@ -111,10 +115,37 @@ class TickLines:
 
     def line(self, tick: Tick, tail: dict[str, Any] | None) -> str:
         """The line of `tick` with its `tail` (from `tail(tick)`), without the newline."""
-        line = self.fast_line(tick, tail)
-        if line is None:
-            line = json.dumps(self.row(tick, tail), separators=(",", ":"))
-        return line
+        return self.block([(tick, tail)])[:-1].decode("ascii")
+
+    def block(self, pending: Sequence[tuple[Tick, dict[str, Any] | None]]) -> bytes:
+        """The lines (each with its newline) of the (tick, tail) pairs, as the file's bytes."""
+        out = []
+        plans, keys, plan = self._plans, None, None
+        isfinite, dumps = math.isfinite, json.dumps
+        for tick, tail in pending:
+            truth = tick.truth
+            if (k := tuple(truth)) != keys:  # the plan of the layout before, or looked up
+                keys, plan = k, plans.get(k)
+                if plan is None:
+                    plan = plans[k] = self._plan(truth)
+            line = None
+            if plan:
+                template, closed, gather, n_values = plan
+                try:
+                    vals = gather(tick)  # Observation.as_row() order
+                    if len(vals) == n_values and isfinite(sum(vals)):
+                        line = template % vals if tail else closed % vals
+                except TypeError:  # a value that is not a number after all
+                    line = None
+            if line is None:
+                text = dumps(self.row(tick, tail), separators=(",", ":"))
+                out.append(text.encode("ascii") + b"\n")
+            elif tail:
+                text = dumps(tail, separators=(",", ":"))
+                out.append(line + b"," + text[1:-1].encode("ascii") + b"}\n")
+            else:
+                out.append(line)
+        return b"".join(out)
 
     def row(self, tick: Tick, tail: dict[str, Any] | None) -> dict[str, Any]:
         """The tick as the JSON object of one line (the general path)."""
@@ -144,12 +175,12 @@ class TickLines:
             plan = self._plans[keys] = self._plan(truth)
         if not plan:
             return None
-        template, gather, n_values = plan
+        template, _, gather, n_values = plan
         try:
             vals = gather(tick)  # Observation.as_row() order
             if len(vals) != n_values or not math.isfinite(sum(vals)):
                 return None
-            line = template % vals
+            line = (template % vals).decode("ascii")
         except TypeError:  # a value that is not a number after all
             return None
         if tail:
@@ -172,7 +203,8 @@ class TickLines:
             else:
                 return None
         n_obs, n = len(OBSERVATION_COLUMNS), sum(1 if m < 0 else m for _, m in entries)
-        return _head(n_obs) + ",".join(pieces) + "}", _gatherer(entries), 2 + n_obs + 5 + n
+        template = (_head(n_obs) + ",".join(pieces) + "}").encode("ascii")
+        return template, template + b"}\n", _gatherer(entries), 2 + n_obs + 5 + n
 
     def small(self, mapping: Mapping[str, Any]) -> dict[str, Any]:
         """The entries of an info or truth mapping worth recording, rounded (see `_compact`)."""
