@@ -271,3 +271,50 @@ def test_stick_model_keeps_the_length_and_follows_both_ends() -> None:
         d = h_pred - wrists[k]
         assert np.allclose(u[k], d / np.linalg.norm(d, axis=1, keepdims=True))
     assert np.all(np.diff(centre[0, :, 1]) < 0)  # a walking person pulls the centre along
+
+
+WAYS = np.array([[1.0, 1.0], [1.0, -1.0]])  # two equally good ends, either side of y = 0
+
+
+def two_ways(states: np.ndarray, V: np.ndarray, dearer: float = 0.0) -> np.ndarray:
+    """A point moved by its one control: the nearer end costs nothing, the y < 0 one `dearer`."""
+    p = states[:, -1, :2]
+    lower = 4.0 * ((p - WAYS[1]) ** 2).sum(-1) + dearer
+    return np.minimum(4.0 * ((p - WAYS[0]) ** 2).sum(-1), lower)
+
+
+def one_way_planner(seed: int, classes: bool, dearer: float = 0.0, margin: float = 0.0) -> Mppi:
+    return Mppi(
+        [0.5, 0.5],
+        500,
+        1,
+        np.random.default_rng(seed),
+        dynamics=lambda s, u, t: s + u,
+        cost=lambda s, V: two_ways(s, V, dearer),
+        U_init=np.zeros((1, 2)),
+        classes=(lambda s: (s[:, -1, 1] >= 0).astype(np.int64)) if classes else None,
+        switch_margin=margin,
+    )
+
+
+def test_classes_make_the_update_go_one_way_not_between_two() -> None:
+    for seed in range(10):
+        between = one_way_planner(seed, classes=False).command(np.zeros(2))
+        assert abs(between[1]) < 0.3  # both ways averaged: straight between the ends
+        mppi = one_way_planner(seed, classes=True)
+        u = mppi.command(np.zeros(2))
+        assert abs(u[1]) > 0.6  # most of the way to one end
+        assert mppi.last is not None and mppi.last.chosen == int(u[1] >= 0)
+        other = (mppi.last.states[:, -1, 1] >= 0).astype(int) != mppi.last.chosen
+        assert np.all(mppi.last.weights[other] == 0.0)
+
+
+def test_the_kept_class_stays_within_the_switch_margin() -> None:
+    # the y < 0 end costs 0.5 more; a planner that went that way keeps it while 0.5 <= margin
+    for margin, expected in ((1.0, 0), (0.2, 1)):
+        mppi = one_way_planner(3, classes=True, dearer=0.5, margin=margin)
+        mppi.kept = 0
+        mppi.command(np.zeros(2))
+        assert mppi.last is not None and mppi.last.chosen == expected
+    with pytest.raises(ValueError, match="switch_margin"):
+        one_way_planner(0, classes=True, margin=-1.0)

@@ -17,8 +17,10 @@ Three profiles, chosen by `IcmpcConfig.profile`:
   velocity turning toward the paper's most likely action of the side their own action makes
   likelier, `Intent`) and costs on what can hit something (`agents.icmpc.team_cost.TeamCost`:
   the swept stick, base and person against every obstacle, the workspace before the geofence,
-  the goal reached by any point of the stick, the paper's entropy). `config.carry_config` has
-  its settings. Any number of obstacles.
+  the goal reached by any point of the stick, the paper's entropy). The rollouts start from the
+  person's velocity over the last `person_window` s, and the MPPI update averages the samples
+  that pass the active obstacle on the side of the cheapest one (`TeamCost.sides`,
+  `Mppi(classes=...)`). `config.carry_config` has its settings. Any number of obstacles.
 
 The agent sees the `Observation` and the `Scene` only. The stick pose comes from the wrist
 through `agents.geometry`. The person's velocity is estimated as in the study, by a finite
@@ -42,7 +44,6 @@ import numpy as np
 from agents.config import ConfigError
 from agents.geometry import segment_distance, stick_ends, stick_pose_scalar, tf_robot_obj
 from agents.icmpc import paper, reference, winding
-from agents.icmpc.clearance import scene_shapes
 from agents.icmpc.config import (
     PROFILES,
     VELOCITY_SOURCES,
@@ -50,13 +51,14 @@ from agents.icmpc.config import (
     build_config,
     profile_config,
 )
-from agents.icmpc.costs import PaperCost, ReferenceCost
-from agents.icmpc.dynamics import StickRollout, UnicycleRollout
+from agents.icmpc.costs import PaperCost
+from agents.icmpc.dynamics import StickRollout
 from agents.icmpc.info import DEBUG_KEYS, belief_info, plan_info
 from agents.icmpc.intent import person_intent
 from agents.icmpc.mppi import FloatArray, Mppi
+from agents.icmpc.planner import build_planner, team_weights
 from agents.icmpc.team import UX, UY, TeamRollout
-from agents.icmpc.team_cost import TeamCost, TeamWeights
+from agents.icmpc.team_cost import TeamCost
 from agents.types import STOP, Decision, Observation, RobotCommand
 
 if TYPE_CHECKING:
@@ -152,7 +154,7 @@ class IcmpcAgent:
                 f"has {m}; use the paper profile ({self.name.split(':')[0]}:paper) for several"
             )
         self.labels = tuple(winding.strategy_label(s) for s in winding.strategies(m))
-        self.rollout_model, self.cost, self.mppi = _planner(cfg, scene, rng)
+        self.rollout_model, self.cost, self.mppi = build_planner(cfg, scene, rng)
         self.tracker = winding.WindingTracker(self.obstacles, self.goal)
         self.velocity = VelocityEstimator(cfg.velocity_window)
         self.pace = VelocityEstimator(cfg.person_window)
@@ -316,83 +318,6 @@ class IcmpcAgent:
         else:
             r = tf_robot_obj(np.asarray(scene.wrist_xy), obs.wrist_yaw, scene.stick_length)
             self.cost.context(self.obstacles, self.goal, r[:2], v_h)
-
-
-Model = UnicycleRollout | TeamRollout
-Cost = ReferenceCost | PaperCost | TeamCost
-
-
-def _planner(cfg: IcmpcConfig, scene: Scene, rng: np.random.Generator) -> tuple[Model, Cost, Mppi]:
-    """The profile's rollout model, its cost and the MPPI planner over them (one draw from
-    `rng` for the initial plan)."""
-    bounds = np.array([cfg.v_min, -cfg.omega_max]), np.array([cfg.v_max, cfg.omega_max])
-    sigma = np.array([cfg.noise_v, cfg.noise_omega])
-    common: dict[str, Any] = {
-        "temperature": cfg.temperature,
-        "u_min": bounds[0],
-        "u_max": bounds[1],
-    }
-    if cfg.profile == "reference":
-        model: Model = UnicycleRollout(cfg.dt)
-        ref = ReferenceCost(cfg.w_obs, cfg.w_ent, cfg.w_goal, cfg.clearance)
-        mppi = Mppi(
-            sigma,
-            cfg.samples,
-            cfg.horizon,
-            rng,
-            rollout=model,
-            **common,
-            running_cost=ref.running,
-            terminal_cost=ref.terminal,
-            discount=cfg.discount,
-        )
-        return model, ref, mppi
-    cost: PaperCost | TeamCost
-    if cfg.profile == "carry":
-        model = TeamRollout(
-            cfg.dt,
-            scene.wrist_xy,
-            scene.stick_length,
-            scene.wrist_yaw_limits,
-            cfg.wheel_separation,
-            cfg.wheel_speed_max,
-            cfg.wheel_accel,
-            cfg.slip_speed,
-            with_yaw=False,
-        )
-        cost = TeamCost(team_weights(cfg), scene_shapes(scene))
-        if cfg.side_margin >= 0:
-            common.update(classes=cost.sides, switch_margin=cfg.side_margin)
-    else:
-        model = StickRollout(cfg.dt)
-        cost = PaperCost(cfg.w_obs, cfg.w_ent, cfg.w_goal, cfg.clearance, cfg.discount, cfg.w_bound)
-    return (
-        model,
-        cost,
-        Mppi(sigma, cfg.samples, cfg.horizon, rng, rollout=model, cost=cost, **common),
-    )
-
-
-def team_weights(cfg: IcmpcConfig) -> TeamWeights:
-    """The carry cost's weights and sizes from a config (`agents.icmpc.team_cost`)."""
-    return TeamWeights(
-        cfg.dt,
-        cfg.w_obs,
-        cfg.w_ent,
-        cfg.w_time,
-        cfg.w_goal,
-        cfg.w_bound,
-        cfg.clearance,
-        cfg.hit_gap,
-        cfg.c_hit,
-        cfg.c_fence,
-        cfg.band,
-        cfg.goal_margin,
-        cfg.discount,
-        cfg.base_radius,
-        cfg.person_radius,
-        cfg.stick_radius,
-    )
 
 
 def profile_name(base: str, cfg: IcmpcConfig) -> str:

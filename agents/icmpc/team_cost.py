@@ -323,18 +323,21 @@ class TeamCost:
         return out
 
     def sides(self, states: FloatArray) -> IntArray:
-        """The passing sides of each rollout `(K,)`: bit i is set where the stick centre's
-        winding number about obstacle i at the horizon's end (the trial's so far plus the
-        rollout's) is >= 0, the LEFT = -1 side being clear of it (`Mppi(classes=...)`)."""
+        """The side of the active obstacle (the nearest not yet passed, as the paper's
+        likelihood has it) each rollout passes `(K,)`: 1 where the stick centre's winding number
+        about it at the horizon's end (the trial's so far plus the rollout's) is >= 0 (RIGHT),
+        0 where it is < 0 (LEFT); all 0 once every obstacle is passed (`Mppi(classes=...)`)."""
         K, T = states.shape[:2]
-        p = np.empty((K, T + 1), dtype=np.complex128)
-        p[:, 0] = complex(self.s0[PX], self.s0[PY])
-        p[:, 1:].real, p[:, 1:].imag = states[..., PX], states[..., PY]
-        out = np.zeros(K, dtype=np.int64)
-        for i, (ox, oy) in enumerate(self.obstacles):
-            r = p - complex(ox, oy)
-            turns = _turn_angle(r[:, 1:] * np.conj(r[:, :-1])).sum(axis=1) / (2.0 * math.pi)
-            out |= (turns + self.w_now[i] >= 0.0).astype(np.int64) << i
+        p0 = self.s0[PX : PY + 1]
+        j = int(paper.active_obstacle(p0, self.w_now, self.obstacles)[0]) if len(self.w_now) else -1
+        if j < 0:
+            return np.zeros(K, dtype=np.int64)
+        r = np.empty((K, T + 1), dtype=np.complex128)
+        r[:, 0] = complex(p0[0], p0[1])
+        r[:, 1:].real, r[:, 1:].imag = states[..., PX], states[..., PY]
+        r -= complex(self.obstacles[j, 0], self.obstacles[j, 1])
+        turns = _turn_angle(r[:, 1:] * np.conj(r[:, :-1])).sum(axis=1) * (0.5 / math.pi)
+        out: IntArray = (turns + self.w_now[j] >= 0.0).astype(np.int64)
         return out
 
     def breakdown(self, states: FloatArray, V: FloatArray) -> dict[str, FloatArray]:
