@@ -162,19 +162,32 @@ def carry_config() -> IcmpcConfig:
     half the clearance of 0.2 m from an obstacle 2 (w_obs), a second of one bit of entropy 1
     (w_ent), a second at the geofence margin 20 (w_bound); no discount.
 
-    w_ent = 1 is a trade-off, measured on the calibrated population (24 participants, study
-    seeds 0-3 and 7): at 1 the carry profile succeeds in 348 of 360 trials (the reference
-    profile 337) and the belief drops below 0.1 bit at 11.8 s on average (reference 9.4 s);
-    at 5 it succeeds in 358 of 360 and settles at 10.0 s, but then holds its own side against a
-    person on the keyboard who walks round the box's other side without feeling the stick
-    (`tests/test_carry.py` fails at 2.5 and 5). The default keeps the robot yielding.
+    The update (agents/icmpc/mppi.py) differs from the release's in three settings, measured on
+    the calibrated population (24 participants, study seeds 0-3 and 7, the safety layer on):
+    * temperature 0.15 (the release's 1): the controls are clipped to [0, 0.3] m/s, so noise of
+      0.5 m/s averages back to the middle of the range; at 1 the cost differences between
+      samples were too small to pull the plan off it and the robot walked at 0.15 m/s;
+    * side_margin 0: the update averages only the samples that pass the active obstacle on the
+      cheapest sample's side, so a plan goes one way round, not between the two, straight at
+      the box (a margin keeps the last side while it is that close; 0.25 changed nothing
+      measurable, 1 made the robot hold its side against the keyboard walker);
+    * person_window 1 s: the person's velocity the rollouts start from is taken over the last
+      second, so a person who walks in bursts (as on a keyboard) keeps their heading through
+      the pauses; with the 0.1 s of the belief's estimate the plan saw them stop every pause.
+    Together: 355 of 360 trials succeed (the reference profile 337; before these, 348), the
+    team reaches the goal region at 17.3-18.6 s on average (reference 22.3-23.0 s), and the
+    released inference's belief drops below 0.1 bit 0.1-1.4 s later than the reference
+    profile's (9.5-11.3 s against 9.2-9.9 s; before these, 11.2-11.8 s). People's mean
+    acceleration rises from 0.7 to 0.9 m/s^2. w_ent = 1: at 2 and 3 the keyboard walker
+    collides or is overruled (`tests/test_carry.py`).
 
     K = 1000 and T = 30 stay the default because the plan holds 15 Hz (66.7 ms) at them on a
-    2-core laptop-class machine: `bench/plan.py` times a plan at a median of 21 ms (p90 23 ms,
-    1.5 to 1.6 times the numpy MPPI floor's K = 1000, T = 15 step in the same run), and the
-    24-participant study's trials plan at a median of 17 to 19 ms. On a machine so busy that
-    the floor itself takes 35 to 50 ms, a plan takes 55 to 80 ms; `--set icmpc.samples=...` is
-    the setting to lower (in simulation a late plan is only recorded, `plan_overrun`).
+    2-core laptop-class machine: on a quiet machine `bench/plan.py` times a plan at a median of
+    20.7 ms (p90 25-26 ms, 1.65 times the numpy MPPI floor's K = 1000, T = 15 step in the same
+    run), and the 24-participant study's trials plan at a median of 19 to 26 ms with the
+    study's two workers and other jobs on the machine. On a machine so busy that the floor
+    itself takes 35 to 50 ms, a plan takes 55 to 80 ms; `--set icmpc.samples=...` is the
+    setting to lower (in simulation a late plan is only recorded, `plan_overrun`).
     """
     return IcmpcConfig(
         profile="carry",
