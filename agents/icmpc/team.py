@@ -25,7 +25,7 @@ put it) and it transmits what the Stretch's free wrist and its stops transmit:
    about its centre until the stick points at h' again (the person's 120 N beat the base's
    40 N m yaw torque at a lever of about 1 m; the world's test of a pull across the stick at a
    stop), and the rest of the base's path turns with it. The base's own turn into a stop is
-   undone the same way: the person holds their end.
+   undone the same way: the person holds their end (`agents.icmpc.team_stops`).
 5. Grip (`slip_speed`, off unless set): a person who walks along the stick faster than the
    wrist by more than `slip_speed` pulls (or pushes) harder than the wheels grip (the world:
    100 N against 70 kg / 0.12 s of the person's legs, 0.17 m/s) and drags the base along the
@@ -54,9 +54,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from agents.diffdrive import MAX_WHEEL_SPEED, WHEEL_ACCEL, WHEEL_SEPARATION
-from agents.icmpc._common import IntArray
 from agents.icmpc.intent import Intent
 from agents.icmpc.mppi import FloatArray, Workspace
+from agents.icmpc.team_stops import Turns, at_stop, gap_stop, yaw_in_stops
 
 __all__ = ["N_STATE", "TeamRollout"]
 
@@ -77,42 +77,6 @@ def _turn(a: FloatArray) -> tuple[np.ndarray, FloatArray]:
     rot.imag = a * sinc
     out: FloatArray = sinc
     return rot, out
-
-
-class _Turns:
-    """The turns of each sample's base path about the stops met so far, `(K,)` each: a point z
-    of the path as planned goes to P + (z - Q) A (complex), a heading e to e A, an angle by
-    `turn` rad. One turn about c by the unit complex s: P = Q = c, A = s."""
-
-    def __init__(self, K: int) -> None:
-        self.P = np.zeros(K, dtype=np.complex128)
-        self.Q = np.zeros(K, dtype=np.complex128)
-        self.A = np.ones(K, dtype=np.complex128)
-        self.turn = np.zeros(K)
-        self.first = np.ones(K, dtype=bool)  # no turn yet: P, Q free to be set
-
-    def add(self, at: IntArray, c: np.ndarray, spin: np.ndarray, turn: FloatArray) -> None:
-        """Turn samples `at` `(n,)` about their base centres c `(n,)` by spin `(n,)`."""
-        first = self.first[at]
-        P = self.P[at]
-        self.P[at] = np.where(first, c, c + (P - c) * spin)
-        self.Q[at] = np.where(first, c, self.Q[at])
-        self.A[at] *= spin
-        self.turn[at] += turn
-        self.first[at] = False
-
-    def shift(self, drag: np.ndarray) -> None:
-        """Move every sample's path by drag `(K,)` m (complex)."""
-        self.P += drag
-        self.first[:] = False
-
-    def apply(self, zb: np.ndarray, e: np.ndarray, th: FloatArray) -> None:
-        """Turn one step's base centres, headings and angles `(K,)` as planned, in place."""
-        zb -= self.Q
-        zb *= self.A
-        zb += self.P
-        e *= self.A
-        th += self.turn
 
 
 class TeamRollout:
@@ -197,7 +161,7 @@ class TeamRollout:
         product), held step-major `(T, K)` so that each step's samples are contiguous. The
         base's path is computed for the whole horizon at once; a sample whose stick meets a
         stop has the rest of its path turned about the base's centre then, which the loop
-        applies to each later step as it reaches it (`_Turns`). The result is a buffer reused
+        applies to each later step as it reaches it (`Turns`). The result is a buffer reused
         by the next call with the same K and T.
         """
         s = np.asarray(s0, dtype=np.float64)
@@ -216,7 +180,7 @@ class TeamRollout:
         real = {k: ws.get(f"r{k}", (T, K)) for k in ("yaw", "stop")}
         gap = self.hi - self.lo < 2.0 * math.pi  # a direction names one yaw: no tracking
         slip = self.slip * dt
-        turns: _Turns | None = None  # the turns about the stops so far, None: none yet
+        turns: Turns | None = None  # the turns about the stops so far, None: none yet
         for t in range(T):
             if turns is not None:
                 turns.apply(zb[t], e[t], th[t])
@@ -228,13 +192,14 @@ class TeamRollout:
             du = d * (1.0 / np.maximum(np.abs(d), 1e-9))  # numpy's complex / real, exactly
             qf = du * np.conj(e[t])  # the free stick in the base frame
             if gap:
-                stop = self._gap_stop(qf, q)
+                stop = gap_stop(qf, q, self.lo, self.hi)
             else:
                 yaw = yaw + np.angle(qf * np.conj(q))
                 stop = (yaw > self.hi).astype(np.float64) - (yaw < self.lo)
             if stop is not None and stop.any():
-                turns = turns or _Turns(K)
-                self._at_stop(stop, zb[t], e[t], th[t], w, zh_next, du, qf, turns)
+                turns = turns or Turns(K)
+                limits = (self.lo, self.hi)
+                at_stop(stop, limits, rw, L, (zb[t], e[t], th[t]), (w, zh_next, du, qf), turns)
                 if not gap:
                     yaw = np.where(stop > 0.0, self.hi, np.where(stop < 0.0, self.lo, yaw))
             q = qf
@@ -245,7 +210,7 @@ class TeamRollout:
                 drag = (ahead - np.minimum(np.maximum(ahead, -slip), slip)) * du
                 zb[t] += drag
                 w += drag
-                turns = turns or _Turns(K)
+                turns = turns or Turns(K)
                 turns.shift(drag)
             zh = np.multiply(du, L, out=zh_all[t])
             zh += w
@@ -309,61 +274,10 @@ class TeamRollout:
         a = (mean[:, 1] - mean[:, 0]) * (0.5 * self.dt / self.sep)
         return v, a
 
-    def _gap_stop(self, qf: np.ndarray, q: np.ndarray) -> FloatArray | None:
-        """+1 / -1 where the free stick `qf` (base frame) lies in the gap between the stops,
-        entered from the upper / lower stop's side (the side the stick `q` was on), else 0;
-        None when it lies in the gap nowhere."""
-        mid = 0.5 * (self.hi + self.lo) + math.pi  # the gap's centre, rad
-        centre = complex(math.sin(mid), -math.cos(mid))
-        inside = (qf * np.conj(centre)).real > math.cos(0.5 * (2.0 * math.pi - self.hi + self.lo))
-        if not inside.any():
-            return None
-        # CCW from the gap's centre lies the lower stop (lo + 2 pi), clockwise the upper
-        side = np.where((q * np.conj(centre)).imag > 0.0, -1.0, 1.0)
-        out: FloatArray = np.where(inside, side, 0.0)
-        return out
-
     def yaw_of(self, q: np.ndarray) -> FloatArray:
         """Wrist yaw (rad) in [lo, lo + 2 pi) of stick directions `q` in the base frame
         (complex, (sin yaw, -cos yaw)); the yaw itself when the stops are < 2 pi apart."""
-        y = np.arctan2(q.real, -q.imag)
-        y = np.where(y < self.lo - 1e-9, y + 2.0 * math.pi, y)
-        y = np.where(y > self.hi + 1e-9, y - 2.0 * math.pi, y)  # rounding at the lower stop
-        out: FloatArray = np.clip(y, self.lo, self.hi)
-        return out
-
-    def _at_stop(
-        self,
-        stop: FloatArray,
-        zb: np.ndarray,
-        e: np.ndarray,
-        th: FloatArray,
-        w: np.ndarray,
-        zh: np.ndarray,
-        du: np.ndarray,
-        qf: np.ndarray,
-        turns: _Turns,
-    ) -> None:
-        """Samples whose free stick passes a stop this step: the stick held at it, the base
-        turned about its centre until the rigid stick points at the person's end `zh` `(K,)`
-        again. In place: the step's base centre `zb`, heading `e` and `th`, wrist `w`, the
-        stick's unit vector in the map `du` and in the base frame `qf` `(K,)` each, and the
-        turn added to `turns`, which turns the rest of the base's path with it."""
-        at = np.flatnonzero(stop)
-        lim = np.where(stop[at] > 0.0, self.hi, self.lo)
-        rw = complex(self.wrist[0], self.wrist[1])
-        q = np.sin(lim) - 1j * np.cos(lim)  # the stick at the stop, base frame
-        c = zb[at]
-        e_at = e[at]
-        turn = np.angle((zh[at] - c) * np.conj(e_at * (rw + self.length * q)))
-        spin = np.exp(1j * turn)
-        e_at *= spin
-        e[at] = e_at
-        th[at] += turn
-        w[at] = c + e_at * rw
-        du[at] = e_at * q
-        qf[at] = q
-        turns.add(at, c, spin, turn)
+        return yaw_in_stops(q, self.lo, self.hi)
 
     def _unpack(
         self,
