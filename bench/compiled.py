@@ -42,6 +42,7 @@ MODULES = (
     "agents/humans/carrying.py",
     "agents/humans/foresight.py",
     "agents/humans/gait.py",
+    "agents/humans/leading.py",
     "agents/humans/committed.py",
     "agents/humans/responsive.py",
     "agents/humans/side_walker.py",

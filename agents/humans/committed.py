@@ -13,13 +13,13 @@ trailing behind them clears it too), then to the goal. The route is recomputed f
 pose every tick, so a person pushed off it by the stick goes back round on their side instead of
 cutting a corner; `waypoints` is the route as planned from the start.
 
-Who leads. Side by side with the robot (the stick across the obstacle-goal axis) and behind an
-obstacle, they walk ahead round it only if the swing round the wrist that takes them ahead keeps
-their body `personal_space` + 5 cm clear of it with the robot driving on meanwhile (at
-`ROBOT_PACE`); otherwise they let the robot lead past it: they drop back round the wrist and
-follow with the stick trailing, for as long as the robot's end is on their side of the
-obstacle and heads their way, until they are within `TRAIL_UNTIL` of it (0.7 m short of it),
-where they take their own line round it.
+Who leads (`agents.humans.leading`). Side by side with the robot (the stick across the
+obstacle-goal axis) and behind an obstacle, they walk ahead round it only if the swing round the
+wrist that takes them ahead keeps their body `personal_space` + 5 cm clear of it with the robot
+driving on meanwhile (at `ROBOT_PACE`); otherwise they let the robot lead past it: they drop
+back round the wrist and follow with the stick trailing, for as long as the robot's end is on
+their side of the obstacle and heads their way, until they are within `TRAIL_UNTIL` of it (0.7 m
+short of it), where they take their own line round it.
 
 How they carry. Along the stick they keep the pace of the robot's end (up to `lead_speed`
 faster, leaning on it); across it they walk freely, swinging the stick round the free wrist.
@@ -70,17 +70,11 @@ import numpy as np
 
 from agents.config import apply_overrides
 from agents.geometry import stick_pose_scalar
-from agents.humans.carrying import (
-    Wrist,
-    keep_clear,
-    limit_accel,
-    pace,
-    robot_end_base,
-    wrong_way,
-)
+from agents.humans.carrying import keep_clear, limit_accel, pace, robot_end_base
 from agents.humans.foresight import GiveWay, guard_stick, p_left, side_lean
 from agents.humans.gait import HeadMotion, head_from
-from agents.humans.passing import Pass, obstacle_extent, round_point, segment_distance, unit
+from agents.humans.leading import follow_way, lead_across, pull_speed, steer
+from agents.humans.passing import Pass, obstacle_extent, round_point, unit
 from agents.humans.walking import CommittedConfig
 from agents.registry import UnknownNameError
 from agents.types import HumanCommand, Observation
@@ -91,12 +85,7 @@ if TYPE_CHECKING:
 __all__ = ["SIDES", "CommittedConfig", "CommittedHuman", "make_committed"]
 
 SIDES = ("left", "right", "random")
-ABREAST = math.cos(math.radians(45.0))  # |cos| of stick to axis below which they are abreast
-ROBOT_PACE = 0.25  # m/s, the robot's speed a person expects while judging a swing ahead
-ARC_SAMPLES = 12  # points checked along a swing ahead
-ARC_ROOM = 0.05  # m, room beyond personal_space a swing ahead must leave
 ARC_STEP = math.radians(30.0)  # rad between the arc points of the planned route
-TRAIL_UNTIL = -0.7  # m past an obstacle (< 0: before it) where a follower walks their own way
 STALL_TIME = 2.0  # s the robot's base stands still before a person takes the lead (see read)
 STILL_MOVE = 0.05  # m (or rad of heading): the base has moved once it is this far from where it was
 
@@ -249,15 +238,17 @@ class CommittedHuman:
         key, p = self._active(hx, hy)
         wx, wy = wrist[0], wrist[1]
         stick = unit(hx - wx, hy - wy)  # along the stick, from the robot's end to the person
-        way = self._direction(obs, key, p, wrist, stick, hx, hy)
+        way = follow_way(cfg, self._trail, obs, key, p, wrist, stick, hx, hy, self._body_radius)
         if way is None or (stalled and not (way[0] or way[1])):  # along the route
             tx, ty = self._route(p, hx, hy)
             way = unit(tx - hx, ty - hy)
         ux, uy = way
         if ux or uy:
-            ux, uy = self._steer(wrist, hx, hy, ux, uy)
-            ux, uy, leading = self._lead_across(p, wrist, stick, ux, uy)
-            pull = self._pull(p, wrist, leading)
+            ux, uy = steer(cfg, self._passes, wrist, hx, hy, ux, uy, self._body_radius)
+            leading = False
+            if self.lead_over:
+                ux, uy, leading = lead_across(cfg, p, wrist, stick, ux, uy)
+            pull = pull_speed(cfg, p, wrist, leading)
             lead = max(cfg.lead_speed, cfg.pull_speed) if stalled else None
             vx, vy = pace(
                 cfg, obs, sc, wrist, cfg.preferred_speed * ux, cfg.preferred_speed * uy, pull, lead
@@ -288,115 +279,6 @@ class CommittedHuman:
         if math.hypot(x - ax, y - ay) > STILL_MOVE or turned > STILL_MOVE:
             self._anchor, self._moved_at = (x, y, th), obs.t
         return obs.t - self._moved_at >= STALL_TIME
-
-    def _direction(
-        self,
-        obs: Observation,
-        key: int,
-        p: Pass | None,
-        wrist: Wrist,
-        stick: tuple[float, float],
-        hx: float,
-        hy: float,
-    ) -> tuple[float, float] | None:
-        """The unit direction they want to walk in: None along the route; or, letting the
-        robot lead past the active obstacle `p` (`passes[key]`), back round the wrist and
-        then (0, 0): follow. `stick`: the unit vector from the robot's end to the person."""
-        if p is None:
-            return None
-        wx, wy, wvx, wvy = wrist
-        if wrong_way(p, wvx, wvy) or (wx - p.cx) * p.nx + (wy - p.cy) * p.ny <= 0.0:
-            self._trail.discard(key)  # the robot is not on their side: no following it
-            return None
-        ax, ay = stick
-        back = -(ax * p.dx + ay * p.dy)  # > 0: the person is behind the robot's end
-        along = p.along(hx, hy)
-        abreast = abs(back) < ABREAST and along < 0.0
-        if key not in self._trail and abreast and not self._clear_ahead(p, obs, wx, wy, hx, hy):
-            self._trail.add(key)
-        if key not in self._trail or along > TRAIL_UNTIL:
-            return None
-        if back < ABREAST:  # drop back round the wrist
-            sx, sy = -ay, ax
-            return (-sx, -sy) if sx * p.dx + sy * p.dy > 0.0 else (sx, sy)
-        return (0.0, 0.0)
-
-    def _clear_ahead(
-        self, p: Pass, obs: Observation, wx: float, wy: float, hx: float, hy: float
-    ) -> bool:
-        """Whether the swing round the wrist that takes them ahead of the robot keeps their
-        body `personal_space` + `ARC_ROOM` clear of `p`, the robot driving on at `ROBOT_PACE`
-        meanwhile."""
-        cfg = self.config
-        rx, ry = hx - wx, hy - wy
-        length = math.hypot(rx, ry)
-        a0 = math.atan2(ry, rx)
-        turn = (math.atan2(p.dy, p.dx) - a0 + math.pi) % (2.0 * math.pi) - math.pi
-        th = obs.tf_map_robot[2]
-        for k in range(1, ARC_SAMPLES + 1):
-            a = a0 + turn * k / ARC_SAMPLES
-            t = length * abs(turn) * k / ARC_SAMPLES / cfg.preferred_speed
-            px = wx + ROBOT_PACE * t * math.cos(th) + length * math.cos(a)
-            py = wy + ROBOT_PACE * t * math.sin(th) + length * math.sin(a)
-            if p.gap(px, py) - self._body_radius < cfg.personal_space + ARC_ROOM:
-                return False
-        return True
-
-    def _steer(
-        self, wrist: Wrist, hx: float, hy: float, ux: float, uy: float
-    ) -> tuple[float, float]:
-        """Bend the walking direction `(ux, uy)` to the chosen side while near an obstacle.
-
-        The nearer the stick (or the person's body, `person_radius` around the hand end) comes to
-        an obstacle within `stick_clearance`, the more the person turns toward their side.
-        """
-        cfg = self.config
-        clear = cfg.stick_clearance
-        if clear <= 0.0 or not self._passes:
-            return ux, uy
-        wx, wy, _, _ = wrist
-        for p in self._passes:
-            gap = min(
-                segment_distance(wx, wy, hx, hy, p.cx, p.cy),
-                math.hypot(hx - p.cx, hy - p.cy) - self._body_radius,
-            )
-            gap -= p.extent
-            if gap < clear:
-                w = min(2.0, 1.0 - gap / clear)
-                ux, uy = ux + w * p.nx, uy + w * p.ny
-        return unit(ux, uy)
-
-    def _lead_across(
-        self, p: Pass | None, wrist: Wrist, stick: tuple[float, float], ux: float, uy: float
-    ) -> tuple[float, float, bool]:
-        """Lead the stick over: while the robot's end is behind the active obstacle and not yet
-        clear of it on their side, and the stick runs more across the obstacle-goal axis than
-        along it, take no step toward the goal: walk across toward the side, pulling the
-        robot's end over at up to `insist_speed`. Returns the direction and whether they are
-        leading the stick over. `stick`: the unit vector from the robot's end to the person."""
-        if not self.lead_over or p is None:
-            return ux, uy, False
-        wx, wy, _, _ = wrist
-        clear = (wx - p.cx) * p.nx + (wy - p.cy) * p.ny > p.extent + self.config.personal_space
-        w_along = p.along(wx, wy)
-        ax, ay = stick
-        abreast = abs(ax * p.dx + ay * p.dy) < ABREAST  # the stick more across the axis than along
-        if clear or w_along > 0.0 or not abreast:
-            return ux, uy, False
-        fwd = ux * p.dx + uy * p.dy
-        if fwd > 0.0:
-            ux, uy = ux - fwd * p.dx, uy - fwd * p.dy
-        ux, uy = unit(ux + p.nx, uy + p.ny)
-        return ux, uy, True
-
-    def _pull(self, p: Pass | None, wrist: Wrist, leading: bool) -> float:
-        """How much faster than the robot's end (m/s) they walk away from it along the stick:
-        `pull_speed` while the robot carries the stick toward the other side of `p`,
-        `insist_speed` while they lead it over, otherwise `lead_speed`."""
-        cfg = self.config
-        lead = cfg.lead_speed
-        pull = max(lead, cfg.pull_speed) if p is not None and wrong_way(p, *wrist[2:]) else lead
-        return max(pull, cfg.insist_speed) if leading else pull
 
 
 def make_committed(
