@@ -40,7 +40,7 @@ places the helmet over it as a head that walks:
   1:9-22; roughly sure); in continuous walking at 0.5-0.7 m/s the step time is about 0.7-0.9 s
   (cadence from the walk ratio, step length / steps per minute, about 0.0064 m min for young
   adults: Sekiya & Nagasaki 1998, Gait Posture 7:225-227; sure of the order). The population
-  draws `step_time` and `step_length` per participant (agents/humans/population.py, fitted by
+  draws `step_time` and `step_length` per participant (agents/humans/traits.py, fitted by
   bench/calibrate.py within these ranges).
 
 The vertical bob (2-5 cm) is left out: the analysis uses the marker's planar position. So is
