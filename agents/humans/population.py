@@ -65,7 +65,7 @@ def describe(cfg: PopulationConfig) -> str:
     resp = 100 - round(100 * (cfg.p_committed + cfg.p_switcher))
     return f"""\
 Each simulated participant is drawn once from the study seed and their index
-(`agents/humans/population.py`):
+(`agents/humans/traits.py`):
 
 * decision style (by quota: each block of 10 consecutive participants holds exactly these
   shares, in a seeded order): {resp} % **responsive** (no side of their own; they read the
