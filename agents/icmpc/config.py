@@ -167,17 +167,18 @@ def carry_config() -> IcmpcConfig:
     * temperature 0.15 (the release's 1): the controls are clipped to [0, 0.3] m/s, so noise of
       0.5 m/s averages back to the middle of the range; at 1 the cost differences between
       samples were too small to pull the plan off it and the robot walked at 0.15 m/s;
-    * side_margin 0: the update averages only the samples that pass the active obstacle on the
-      cheapest sample's side, so a plan goes one way round, not between the two, straight at
-      the box (a margin keeps the last side while it is that close; 0.25 changed nothing
-      measurable, 1 made the robot hold its side against the keyboard walker);
+    * side_margin 0.25: the update averages only the samples that pass the active obstacle on
+      one side, so a plan goes one way round, not between the two, straight at the box; the
+      side is the cheapest sample's, or the last plan's while its best sample is within 0.25
+      of it (at 0 the side followed an undecided person back and forth, a stalemate of up to
+      55 s behind the box; at 0.5 and 1 the robot held its side against the keyboard walker);
     * person_window 1 s: the person's velocity the rollouts start from is taken over the last
       second, so a person who walks in bursts (as on a keyboard) keeps their heading through
       the pauses; with the 0.1 s of the belief's estimate the plan saw them stop every pause.
-    Together: 355 of 360 trials succeed (the reference profile 337; before these, 348), the
-    team reaches the goal region at 17.3-18.6 s on average (reference 22.3-23.0 s), and the
-    released inference's belief drops below 0.1 bit 0.1-1.4 s later than the reference
-    profile's (9.5-11.3 s against 9.2-9.9 s; before these, 11.2-11.8 s). People's mean
+    Together: 356 of 360 trials succeed (the reference profile 337; before these, 348), the
+    team reaches the goal region at 17.7-18.0 s on average (reference 22.3-23.0 s), and the
+    released inference's belief drops below 0.1 bit 0.3-0.8 s later than the reference
+    profile's (9.7-10.2 s against 9.2-9.9 s; before these, 11.2-11.8 s). People's mean
     acceleration rises from 0.7 to 0.9 m/s^2. w_ent = 1: at 2 and 3 the keyboard walker
     collides or is overruled (`tests/test_carry.py`).
 
@@ -201,7 +202,7 @@ def carry_config() -> IcmpcConfig:
         w_bound=20.0,
         clearance=0.2,
         temperature=0.15,
-        side_margin=0.0,
+        side_margin=0.25,
         person_window=1.0,
     )
 
