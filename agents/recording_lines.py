@@ -120,31 +120,15 @@ class TickLines:
     def block(self, pending: Sequence[tuple[Tick, dict[str, Any] | None]]) -> bytes:
         """The lines (each with its newline) of the (tick, tail) pairs, as the file's bytes."""
         out = []
-        plans, keys, plan = self._plans, None, None
-        isfinite, dumps = math.isfinite, json.dumps
+        keys, plan = None, None
+        fast, dumps = self._fast, json.dumps
         for tick, tail in pending:
-            truth = tick.truth
-            if (k := tuple(truth)) != keys:  # the plan of the layout before, or looked up
-                keys, plan = k, plans.get(k)
-                if plan is None:
-                    plan = plans[k] = self._plan(truth)
-            line = None
-            if plan:
-                template, closed, gather, n_values = plan
-                try:
-                    vals = gather(tick)  # Observation.as_row() order
-                    if len(vals) == n_values and isfinite(sum(vals)):
-                        line = template % vals if tail else closed % vals
-                except TypeError:  # a value that is not a number after all
-                    line = None
+            if (k := tuple(tick.truth)) != keys:  # the plan of the layout before, or looked up
+                keys, plan = k, self._plan_for(tick.truth, k)
+            line = fast(tick, tail, plan) if plan else None
             if line is None:
-                text = dumps(self.row(tick, tail), separators=(",", ":"))
-                out.append(text.encode("ascii") + b"\n")
-            elif tail:
-                text = dumps(tail, separators=(",", ":"))
-                out.append(line + b"," + text[1:-1].encode("ascii") + b"}\n")
-            else:
-                out.append(line)
+                line = dumps(self.row(tick, tail), separators=(",", ":")).encode("ascii") + b"\n"
+            out.append(line)
         return b"".join(out)
 
     def row(self, tick: Tick, tail: dict[str, Any] | None) -> dict[str, Any]:
@@ -168,24 +152,31 @@ class TickLines:
         Usual means finite numbers, and truth entries that are floats or short tuples/lists of
         numbers, with the same keys and lengths as the tick the template was made for.
         """
-        truth = tick.truth
-        keys = tuple(truth)
+        plan = self._plan_for(tick.truth, tuple(tick.truth))
+        line = self._fast(tick, tail, plan) if plan else None
+        return None if line is None else line[:-1].decode("ascii")
+
+    def _plan_for(self, truth: Mapping[str, Any], keys: tuple[str, ...]) -> _Plan | None:
+        """The plan of ticks whose truth has `keys`, made from `truth` the first time."""
         plan = self._plans.get(keys)
         if plan is None:
             plan = self._plans[keys] = self._plan(truth)
-        if not plan:
-            return None
-        template, _, gather, n_values = plan
+        return plan
+
+    def _fast(self, tick: Tick, tail: dict[str, Any] | None, plan: _Plan) -> bytes | None:
+        """The line of a usual tick with its newline, by one %-format of the plan's template;
+        None when the tick is not usual after all."""
+        template, closed, gather, n_values = plan
         try:
             vals = gather(tick)  # Observation.as_row() order
             if len(vals) != n_values or not math.isfinite(sum(vals)):
                 return None
-            line = (template % vals).decode("ascii")
+            if not tail:
+                return closed % vals
+            line = template % vals
         except TypeError:  # a value that is not a number after all
             return None
-        if tail:
-            return line + "," + json.dumps(tail, separators=(",", ":"))[1:-1] + "}"
-        return line + "}"
+        return line + b"," + json.dumps(tail, separators=(",", ":"))[1:-1].encode("ascii") + b"}\n"
 
     def _plan(self, truth: Mapping[str, Any]) -> _Plan | None:
         """Template, gatherer and value count for ticks whose truth looks like `truth`."""
