@@ -105,6 +105,8 @@ class TeamCost:
         self.wrist_offset = 0.0
         self.w_now = np.zeros(0)
         self._path: tuple[ComplexArray, FloatArray] = (np.zeros(0, complex), np.zeros(0))
+        self._costed: tuple[FloatArray | None, dict[str, ComplexArray]] = (None, {})
+        self._turns: dict[int, FloatArray] = {}
         self._ws = Workspace()
 
     def context(
@@ -153,7 +155,17 @@ class TeamCost:
         # shared by the lower bounds of `_near_path`
         p0, p1 = out["p0"].reshape(-1), out["p1"].reshape(-1)
         self._path = (0.5 * (p0 + p1), 0.5 * np.abs(p1 - p0))
+        self._costed, self._turns = (states, out), {}
         return out
+
+    def _turn_angles(self, pts: dict[str, ComplexArray], j: int) -> FloatArray:
+        """The angle (rad) the stick centre turns about obstacle j over each step `(K, T)` of
+        the last `_points`, computed once for the entropy and the sides alike."""
+        got = self._turns.get(j)
+        if got is None:
+            o = complex(self.obstacles[j, 0], self.obstacles[j, 1])
+            got = self._turns[j] = _turn_angle((pts["p1"] - o) * np.conj(pts["p0"] - o))
+        return got
 
     def _near_path(self, c: complex, reach: float) -> IntArray:
         """`_near` for the stick centre's path over each step of the last `_points`: flat
@@ -291,7 +303,7 @@ class TeamCost:
             return self._entropy_general(states, s)
         o = complex(self.obstacles[0, 0], self.obstacles[0, 1])
         r0 = pts["p0"] - o
-        inc = _turn_angle((pts["p1"] - o) * np.conj(r0)) * (1.0 / (2.0 * math.pi))
+        inc = self._turn_angles(pts, 0) * (1.0 / (2.0 * math.pi))
         w0 = np.cumsum(inc, axis=1)
         w0 -= inc
         w0 += self.w_now[0]  # the winding number before each step
@@ -327,16 +339,14 @@ class TeamCost:
         likelihood has it) each rollout passes `(K,)`: 1 where the stick centre's winding number
         about it at the horizon's end (the trial's so far plus the rollout's) is >= 0 (RIGHT),
         0 where it is < 0 (LEFT); all 0 once every obstacle is passed (`Mppi(classes=...)`)."""
-        K, T = states.shape[:2]
         p0 = self.s0[PX : PY + 1]
         j = int(paper.active_obstacle(p0, self.w_now, self.obstacles)[0]) if len(self.w_now) else -1
         if j < 0:
-            return np.zeros(K, dtype=np.int64)
-        r = np.empty((K, T + 1), dtype=np.complex128)
-        r[:, 0] = complex(p0[0], p0[1])
-        r[:, 1:].real, r[:, 1:].imag = states[..., PX], states[..., PY]
-        r -= complex(self.obstacles[j, 0], self.obstacles[j, 1])
-        turns = _turn_angle(r[:, 1:] * np.conj(r[:, :-1])).sum(axis=1) * (0.5 / math.pi)
+            return np.zeros(states.shape[0], dtype=np.int64)
+        costed, pts = self._costed
+        if states is not costed:  # the planner asks right after costing the same rollouts
+            pts = self._points(states)
+        turns = self._turn_angles(pts, j).sum(axis=1) * (0.5 / math.pi)
         out: IntArray = (turns + self.w_now[j] >= 0.0).astype(np.int64)
         return out
 
