@@ -118,7 +118,7 @@ class IcmpcConfig:
     side_margin: float = -1.0  # cost, carry: a plan keeps its passing sides unless another
     # side's best sample is cheaper by more than this (< 0: every sample averaged, no sides)
     person_window: float = 0.0  # s, carry: span of the person's velocity the rollouts start
-    # from (at most velocity_window: the belief's own)
+    # from (<= velocity_window: the belief's own estimate)
     velocity_window: float = 0.1  # s, finite-difference span of the person's velocity
     human_velocity: str = "difference"  # "difference" (the study) or "measured" (obs field)
     show_rollouts: int = 30  # sampled rollouts copied into Decision.info
