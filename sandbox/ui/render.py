@@ -1,15 +1,14 @@
 """Draws a `Scene` and a `Tick` to scale: the workspace marking, obstacles, walls and goal (a
 cached layer), the stick's path so far, the Stretch with its heading and arm, the stick and
 the person, and the in-world overlays (planner rollouts and plan, the person's predicted path,
-the belief beside each obstacle, the model map). Metres become pixels through `Camera` only.
+the belief beside each obstacle: `sandbox.ui.world_overlays`; the model map). Metres become
+pixels through `Camera` only. What a frame shows (`Overlays`, `View`) and the strategies' names
+and colours are `sandbox.ui.view`, importable from here too.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import pygame
@@ -19,101 +18,35 @@ from agents.types import Tick
 from sandbox.ui import draw
 from sandbox.ui.camera import Camera
 from sandbox.ui.model_map import MAP_ALPHA, ModelOverlay, colour_ramp, model_for
-from sandbox.ui.theme import STRATEGY_COLOURS, THEME, Colour, Fonts, Theme, lerp
+from sandbox.ui.theme import THEME, Colour, Fonts, Theme, lerp
+from sandbox.ui.view import (
+    OPPOSITE,
+    SIDE_NAMES,
+    Overlays,
+    View,
+    left_on_screen,
+    side_marginals,
+    strategy_colour,
+    strategy_name,
+)
+from sandbox.ui.world_overlays import draw_belief, draw_planner
 from scenes.model import Scene
+
+__all__ = [
+    "OPPOSITE",
+    "SIDE_NAMES",
+    "STICK_WIDTH",
+    "Overlays",
+    "View",
+    "WorldRenderer",
+    "left_on_screen",
+    "side_marginals",
+    "strategy_colour",
+    "strategy_name",
+]
 
 Point = tuple[float, float]
 STICK_WIDTH = 0.035  # m, drawn width of the stick
-
-
-@dataclass
-class Overlays:
-    """Which overlays are on. `model` is the strategy index shown, or None for off."""
-
-    belief: bool = True
-    planner: bool = True
-    model: int | None = None
-    tuning: bool = True
-
-    def all_on(self) -> bool:
-        """True when every overlay is showing."""
-        return self.belief and self.planner and self.model is not None and self.tuning
-
-    def apply(self, action: str, n_strategies: int, *, tuning: bool = True) -> bool:
-        """Apply an overlay key of `sandbox.input` ("belief", "planner", "model", "tuning",
-        "overlays"); False when `action` is none of them. The model overlay cycles through
-        the `n_strategies` strategies and then off; without `tuning` (a replay) that panel is
-        left out."""
-        if action == "belief":
-            self.belief = not self.belief
-        elif action == "planner":
-            self.planner = not self.planner
-        elif action == "model":
-            nxt = 0 if self.model is None else self.model + 1
-            self.model = nxt if nxt < n_strategies else None
-        elif action == "tuning" and tuning:
-            self.tuning = not self.tuning
-        elif action == "overlays":
-            on = not (self.belief and self.planner and self.model is not None)
-            on = on or (tuning and not self.tuning)
-            self.belief = self.planner = on
-            self.tuning = on if tuning else self.tuning
-            self.model = 0 if on else None
-        else:
-            return False
-        return True
-
-
-@dataclass
-class View:
-    """What a frame shows besides the tick: the scene, the trail, the overlays, the model."""
-
-    scene: Scene
-    overlays: Overlays = field(default_factory=Overlays)
-    trail: Sequence[tuple[float, float]] | np.ndarray = ()  # stick-centre path, (k, 2) m
-    profile: str | None = None  # "reference" / "paper": which model the model overlay uses
-    plan_dt: float = 0.25  # s per plan step, for the person's predicted path
-
-
-def strategy_colour(i: int, n: int, theme: Theme = THEME) -> Colour:
-    """LEFT/RIGHT colours for one obstacle; the palette for more strategies."""
-    if n == 2:
-        return theme.left if i == 0 else theme.right
-    return STRATEGY_COLOURS[i % len(STRATEGY_COLOURS)]
-
-
-SIDE_NAMES = ("LEFT", "RIGHT")
-OPPOSITE = {"right": "left", "left": "right", "up": "down", "down": "up"}
-
-
-def strategy_name(k: int, m: int) -> str:
-    """The name of strategy `k` of `m` obstacles: LEFT / RIGHT for one, L,R,... for several."""
-    if m == 1:
-        return SIDE_NAMES[k]
-    return ",".join("LR"[(k >> (m - 1 - i)) & 1] for i in range(m))
-
-
-def left_on_screen(scene: Scene) -> str | None:
-    """Where the team's LEFT of the first obstacle is on screen ("right", "left", "up",
-    "down"): LEFT is the left side facing the goal from the obstacle, and the screen shows
-    map +x to the right and +y up. None without obstacles."""
-    if not scene.obstacles:
-        return None
-    d = np.asarray(scene.goal, float) - np.asarray(scene.obstacles[0].centre, float)
-    lx, ly = -d[1], d[0]  # R(+pi/2) of the direction to the goal
-    if abs(lx) >= abs(ly):
-        return "right" if lx > 0 else "left"
-    return "up" if ly > 0 else "down"
-
-
-def side_marginals(posterior: Sequence[float], m: int) -> np.ndarray:
-    """P(RIGHT of obstacle i) `(m,)` from a posterior over the 2^m strategies."""
-    p = np.asarray(posterior, dtype=float).reshape(-1)
-    if m == 0 or p.size != 2**m:
-        return np.full(m, 0.5)
-    idx = np.arange(2**m)
-    bits = (idx[:, None] >> np.arange(m - 1, -1, -1)) & 1  # 1 = RIGHT, first obstacle high bit
-    return (p[:, None] * bits).sum(axis=0)
 
 
 class WorldRenderer:
@@ -260,9 +193,9 @@ class WorldRenderer:
             if tick is not None:
                 info = tick.info
                 if ov.planner:
-                    self._draw_planner(surf, cam, tick, info, view.plan_dt)
+                    draw_planner(surf, cam, self.theme, tick, info, view.plan_dt)
                 if ov.belief:  # under the team: the bodies stay visible when they pass
-                    self._draw_belief(surf, cam, scene, info)
+                    draw_belief(surf, cam, self.fonts, self.theme, scene, info)
                 self._draw_team(surf, cam, scene, tick)
         finally:
             surf.set_clip(clip)
@@ -332,98 +265,3 @@ class WorldRenderer:
             th.robot_edge,
         )
         draw.line(surf, th.arm, to_map(*mast), cam.px(*wrist), max(cam.length(0.045), 3))
-
-    def _draw_planner(
-        self, surf: pygame.Surface, cam: Camera, tick: Tick, info: Mapping[str, Any], plan_dt: float
-    ) -> None:
-        th = self.theme
-        self._draw_prediction(surf, cam, info)
-        ro = _array(info.get("rollouts_xy"), 3)
-        if ro is not None and ro.shape[-1] == 2 and len(ro):
-            costs = _array(info.get("rollout_costs"), 1)
-            order = np.arange(len(ro))
-            rank = np.zeros(len(ro))
-            if costs is not None and len(costs) == len(ro) and np.all(np.isfinite(costs)):
-                order = np.argsort(-costs)  # expensive first, the cheapest drawn on top
-                rank[order] = np.linspace(1.0, 0.0, len(ro)) if len(ro) > 1 else 0.0
-            px = cam.px_array(ro)
-            for k in order:
-                if np.all(np.isfinite(px[k])):
-                    col = lerp((0, 158, 115), (200, 200, 205), float(rank[k]))
-                    draw.polyline(surf, col, px[k], 1)
-        plan = _array(info.get("plan_xy"), 2)
-        if plan is not None and plan.shape[-1] == 2 and len(plan) and np.all(np.isfinite(plan)):
-            pts = cam.px_array(plan)
-            draw.polyline(surf, th.plan, pts, 3)
-            for p in pts[::3]:
-                draw.disc(surf, th.plan, (p[0], p[1]), 3)
-        vh = np.asarray(info.get("v_human", tick.obs.v_map_human), dtype=float).ravel()
-        if vh.size < 2 or not np.all(np.isfinite(vh)):
-            return
-        n = len(plan) if plan is not None and len(plan) else 15
-        hx, hy, _ = tick.obs.tf_map_human
-        steps = np.arange(n + 1)[:, None] * plan_dt
-        pred = np.array([hx, hy]) + steps * vh[None, :2]
-        if np.all(np.isfinite(pred)) and math.hypot(vh[0], vh[1]) > 1e-3:
-            px = cam.px_array(pred)
-            draw.polyline(surf, lerp(th.human_pred, th.floor, 0.5), px, 1)
-            for p in px[1:]:  # one dot per plan step: equal time apart
-                draw.disc(surf, th.human_pred, (p[0], p[1]), 3)
-            draw.ring(surf, th.human_pred, (px[-1][0], px[-1][1]), 6, 2)
-
-    def _draw_prediction(self, surf: pygame.Surface, cam: Camera, info: Mapping[str, Any]) -> None:
-        """A path predictor's candidate paths of the stick (pale) and the chosen one (the
-        VRNN's `candidates_xy`, `prediction_xy`), under the robot's rollouts and plan."""
-        th = self.theme
-        candidates = _array(info.get("candidates_xy"), 3)
-        for path in candidates if candidates is not None else ():
-            if path.shape[-1] == 2 and len(path) > 1 and np.all(np.isfinite(path)):
-                draw.polyline(surf, lerp(th.stick, th.floor, 0.7), cam.px_array(path), 1)
-        pred = _array(info.get("prediction_xy"), 2)
-        if pred is not None and pred.shape[-1] == 2 and len(pred) > 1 and np.all(np.isfinite(pred)):
-            draw.polyline(surf, th.stick_edge, cam.px_array(pred), 3)
-
-    def _draw_belief(
-        self, surf: pygame.Surface, cam: Camera, scene: Scene, info: Mapping[str, Any]
-    ) -> None:
-        post = info.get("posterior")
-        m = len(scene.obstacles)
-        if post is None or m == 0:
-            return
-        p_right = side_marginals(post, m)
-        goal = np.asarray(scene.goal, float)
-        for i, ob in enumerate(scene.obstacles):
-            o = np.asarray(ob.centre, float)
-            d = goal - o
-            n = d / max(float(np.hypot(*d)), 1e-9)
-            size = max(0.5 * max(ob.size) if ob.kind != "circle" else ob.radius, 0.08)
-            for side, sign, p in ((0, 1.0, 1.0 - p_right[i]), (1, -1.0, p_right[i])):
-                normal = np.array([-n[1], n[0]]) * sign  # R(+pi/2) n is the LEFT side
-                c = o + normal * (size + 0.22)
-                col = self.theme.left if side == 0 else self.theme.right
-                r = cam.length(0.05 + 0.11 * math.sqrt(max(p, 0.0)))
-                draw.disc(surf, lerp(col, self.theme.floor, 0.55), cam.px(*c), cam.length(0.16))
-                draw.disc(surf, col, cam.px(*c), r)
-                a = cam.px(*(c - n * 0.12))
-                b = cam.px(*(c + n * 0.12))  # toward the goal: LEFT is on its left
-                draw.arrow(surf, self.theme.floor if p > 0.6 else col, a, b, 2, 7)
-                name = SIDE_NAMES[side] if m == 1 else f"{SIDE_NAMES[side]} {i + 1}"
-                text = f"{name} {100 * p:.0f}%"
-                label = self.fonts.render(self.fonts.small, text, self.theme.text)
-                lp = cam.px(*(c + normal * 0.2))  # beside the marker, away from the box
-                lw, lh = label.get_width(), label.get_height()
-                ox, oy = cam.px(*o)
-                x = lp[0] if lp[0] > ox + 1 else lp[0] - lw if lp[0] < ox - 1 else lp[0] - lw / 2
-                y = lp[1] - lh / 2 if abs(lp[0] - ox) > 1 else (lp[1] - lh if lp[1] < oy else lp[1])
-                surf.blit(label, (x, y))
-
-
-def _array(value: Any, ndim: int) -> np.ndarray | None:
-    """`value` as a float array with `ndim` dimensions, or None."""
-    if value is None:
-        return None
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    return a if a.ndim == ndim else None
