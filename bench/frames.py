@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import pygame
 
-    import sandbox.app as app_module
+    import sandbox.ui.app_draw as app_draw
     from agents.spec import TrialSpec
     from sandbox.app import App, AppOptions
     from sandbox.ui.frames import Presenter
@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
 
     App._simulate = timed("simulation step", App._simulate)  # type: ignore[method-assign]
     WorldRenderer.draw = timed("world", WorldRenderer.draw)  # type: ignore[method-assign]
-    app_module.draw_panel = timed("side panel", app_module.draw_panel)
+    app_draw.draw_panel = timed("side panel", app_draw.draw_panel)
     Presenter.present = timed("present", Presenter.present)  # type: ignore[method-assign]
 
     w, h = (int(v) for v in args.size.split("x"))

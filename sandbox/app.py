@@ -9,7 +9,8 @@ the keyboard or a pad walking the person, and every page of the tour, waits at i
 `EpisodeRunner` headless runs use, built by `sandbox.trial.build_trial`, so every trial is
 recorded the same way; the app has no control loop of its own and pacing is its only use of
 the wall clock. What reaches the display each frame, the frame times and screenshots are
-`sandbox.ui.frames`.
+`sandbox.ui.frames`; what each key does (and the tour's paging) is `sandbox.ui.app_actions`;
+what each frame draws over and beside the world view is `sandbox.ui.app_draw`.
 """
 
 from __future__ import annotations
@@ -24,16 +25,11 @@ import pygame
 from agents.registry import AGENTS
 from agents.spec import TrialSpec
 from sandbox import input as inp
+from sandbox.ui import app_actions
+from sandbox.ui.app_actions import SPEEDS
+from sandbox.ui.app_draw import draw_frame
 from sandbox.ui.camera import CameraMouse
-from sandbox.ui.compare import (
-    FIRST_COLOUR,
-    SECOND_COLOUR,
-    Side,
-    Twin,
-    draw_compare_panel,
-    draw_title,
-    split,
-)
+from sandbox.ui.compare import Twin, split
 from sandbox.ui.frames import (
     PANEL_EVERY,
     FramePacer,
@@ -42,19 +38,10 @@ from sandbox.ui.frames import (
     frame_stats,
     save_png,
 )
-from sandbox.ui.hud import (
-    draw_banner,
-    draw_caption,
-    draw_help,
-    draw_notices,
-    draw_panel,
-    draw_start_card,
-    draw_strip,
-)
-from sandbox.ui.live import TITLES, LiveTrial, event_text, start_card
-from sandbox.ui.render import Overlays, View, WorldRenderer
-from sandbox.ui.theme import THEME, Fonts
-from sandbox.ui.tour import Page, Tour
+from sandbox.ui.live import TITLES, LiveTrial, event_text
+from sandbox.ui.render import Overlays, WorldRenderer
+from sandbox.ui.theme import Fonts
+from sandbox.ui.tour import Tour
 from sandbox.ui.tuning import Tuner
 from scenes.loader import load_scene
 
@@ -69,8 +56,6 @@ __all__ = [
     "CAPTION_H",
 ]
 
-SPEEDS = (1.0, 0.5, 0.25)
-PLAY_AGAIN = "R: again   N: next start   C: next controller"
 NOTICE_FRAMES = 180
 CAPTION_H = 190  # px under the world view for the tour's captions
 
@@ -116,7 +101,7 @@ class App:
         self.live = LiveTrial(options.trial, self.scene, self.hub, self.tuner)
         self.twin: Twin | None = None  # the second robot of the tour's comparison page
         self.notices: list[tuple[str, int]] = []
-        self._notice_rects: list[pygame.Rect] = []  # where this frame drew them
+        self.notice_rects: list[pygame.Rect] = []  # where this frame drew them
         self.pacer = FramePacer(options.fps, pace=options.pace)
         self.frame_no = 0
         self.paused, self.step_once, self.help, self.quit = False, False, False, False
@@ -125,9 +110,9 @@ class App:
         self.times.period_ms = self.pacer.period_ms
         self.presenter = Presenter()
         self.mouse = CameraMouse()
-        self._layout()
+        self.layout()
         if tour is not None:
-            self._apply_page(tour.page)
+            app_actions.apply_page(self, tour.page)
         else:
             self.start_trial()
 
@@ -147,7 +132,9 @@ class App:
         return self.times.period_ms
 
     # --- layout -------------------------------------------------------------------------
-    def _layout(self) -> None:
+    def layout(self) -> None:
+        """Place the world view(s), the tour's caption and the panel in the window and fit the
+        cameras to them (at the start, after a resize or Home, when a page changes)."""
         self.presenter.invalidate(self.frame_no)
         w, h = self.screen.get_size()
         pw = max(300, min(400, w // 3))
@@ -170,19 +157,19 @@ class App:
         self.live.begin(robot, start, human, wait=True if self.touring else None)
         if self.twin is not None:
             self.twin.begin(self.live.start, self.live.human)
-        self._new_trial()
+        self.new_trial()
 
     @property
     def lives(self) -> list[LiveTrial]:
         """The trials on screen: the app's, and the comparison page's second."""
         return [self.live] + ([self.twin.live] if self.twin is not None else [])
 
-    def _go(self) -> None:
+    def go(self) -> None:
         """Start the waiting trials together."""
         for live in self.lives:
             live.go()
 
-    def _new_trial(self) -> None:
+    def new_trial(self) -> None:
         """A new trial starts unpaused, at the page's speed, from its first tick."""
         self.paused, self.step_once = False, False
         self._acc = 0.0
@@ -223,76 +210,8 @@ class App:
         self.notices.append((text, self.frame_no + NOTICE_FRAMES))
 
     def do(self, action: str) -> None:
-        """Carry out one action of the key map."""
-        ov = self.overlays
-        self.presenter.invalidate(self.frame_no)  # the panel or the overlays change
-        if action == inp.QUIT:
-            if self.help:
-                self.help = False
-            else:
-                self.quit = True
-        elif action == inp.HELP:
-            self.help = not self.help
-        elif action == inp.PAUSE:
-            if self.live.waiting:
-                self._go()
-            else:
-                self.paused = not self.paused
-        elif action == inp.STEP:
-            self._go()
-            self.paused, self.step_once = True, True
-        elif action == inp.RESET:
-            self.start_trial()
-        elif action == inp.NEXT_START:
-            self.notify(self.live.next_start())
-            if self.twin is not None:
-                self.twin.begin(self.live.start, self.live.human)
-            self._new_trial()
-        elif action in (inp.NEXT_ROBOT, inp.PREV_ROBOT) and self.twin is not None:
-            self.notify("this page compares two controllers: C works on the other pages")
-        elif action in (inp.NEXT_ROBOT, inp.PREV_ROBOT):
-            for note in self.live.next_robot(1 if action == inp.NEXT_ROBOT else -1):
-                self.notify(note)
-            self._new_trial()
-        elif action == inp.SLOWMO:
-            self.speed_i = (self.speed_i + 1) % len(SPEEDS)
-        elif ov.apply(action, 2 ** len(self.scene.obstacles)):
-            pass
-        elif action == inp.TUNE_NEXT:
-            self.tuner.next()
-            self.overlays.tuning = True
-        elif action in (inp.TUNE_UP, inp.TUNE_DOWN):
-            self.notify(self.tuner.nudge(self.live.agent, 1 if action == inp.TUNE_UP else -1))
-        elif action == inp.TUNE_RESET:
-            self.notify(self.tuner.reset(self.live.agent, self.live.defaults))
-        elif action == inp.SCREENSHOT:
-            self.notify(f"saved {self.save_screenshot()}")
-        elif action in (inp.ADVANCE, inp.BACK):
-            self._tour_step(action)
-
-    def _tour_step(self, action: str) -> None:
-        if self.tour is None or self.tour.finished:
-            if action == inp.ADVANCE and self.live.done:
-                self.start_trial()
-            return
-        moved = self.tour.advance() if action == inp.ADVANCE else self.tour.back()
-        if moved:
-            self._apply_page(self.tour.page)
-        elif self.tour.finished:
-            self._layout()  # the caption is gone: the world gets the whole height
-
-    def _apply_page(self, page: Page) -> None:
-        ov = self.overlays
-        ov.belief, ov.planner, ov.model = page.belief, page.planner, page.model
-        ov.tuning = page.tuning
-        self.speed_i = SPEEDS.index(page.slowmo) if page.slowmo in SPEEDS else 0
-        if self.twin is not None and self.twin.robot != page.compare:
-            self.twin.close()
-            self.twin = None
-        if page.compare is not None and self.twin is None:
-            self.twin = Twin(self.opts.trial, self.scene, self.hub, self.fonts, page.compare)
-        self._layout()
-        self.start_trial(robot=page.robot, start=page.start, human=page.human)
+        """Carry out one action of the key map (`sandbox.ui.app_actions.do`)."""
+        app_actions.do(self, action)
 
     def save_screenshot(self, path: str | None = None) -> str:
         """Save the current frame as PNG (default: next to the recordings); the path written."""
@@ -303,13 +222,13 @@ class App:
         """The one event handler: window and mouse here, everything else through the hub."""
         et = event.type
         if et in (pygame.VIDEORESIZE, pygame.WINDOWSIZECHANGED):
-            self._layout()
+            self.layout()
             return
         self.world.camera, used = self.mouse.handle(event, self.world.camera)
         if used:
             return
         if et == pygame.KEYDOWN and event.key == pygame.K_HOME:
-            self._layout()
+            self.layout()
         for action in self.hub.handle(event):
             self.do(action)
         for msg in self.hub.messages:
@@ -335,7 +254,7 @@ class App:
             self.scene.workspace,
             self.world_rect,
             self.panel_rect,
-            self._notice_rects,
+            self.notice_rects,
         )
         self.times.end()
         self.frame_no += 1
@@ -348,7 +267,7 @@ class App:
         if self.live.waiting:
             if not self._moved():
                 return
-            self._go()
+            self.go()
         if self.paused:
             if self.step_once:
                 self._advance()
@@ -370,80 +289,9 @@ class App:
             live.events.clear()
 
     def draw(self, panel: bool = True) -> None:
-        """Draw the world, the panel (unless `panel` is False) and whatever sits on top."""
-        live = self.live
-        worlds = [self.world] + ([self.twin.world] if self.twin is not None else [])
-        for world, trial in zip(worlds, self.lives, strict=True):
-            view = View(self.scene, self.overlays, trial.trail, trial.profile, trial.plan_dt)
-            world.draw(self.screen, view, trial.tick)
-        info = live.tick.info if live.tick is not None else {}
-        if panel and self.twin is not None:
-            sides = [Side(live, FIRST_COLOUR), Side(self.twin.live, SECOND_COLOUR)]
-            draw_compare_panel(self.screen, self.panel_rect, self.fonts, self.state(), sides)
-        elif panel:
-            hud = live.hud_state(self.state(), SPEEDS[self.speed_i], self.times.recent_median())
-            draw_panel(
-                self.screen, self.panel_rect, self.fonts, hud, info, live.trace, self.overlays
-            )
-        if self.twin is not None:
-            self._draw_halves()
-        else:
-            self._draw_state()
-        if self.touring:
-            assert self.tour is not None
-            p = self.tour.page
-            foot = (
-                "Space: run / pause   .: step   Z: slow motion   R: restart the page   "
-                "Enter: next page   Page Up: back   H: keys"
-            )
-            self.screen.fill(THEME.background, self.caption_rect)
-            draw_caption(self.screen, self.caption_rect, self.fonts, p.title, p.body, foot)
-        self.notices = [(t, end) for t, end in self.notices if end > self.frame_no]
-        card = self.live.waiting and not self.touring and self.twin is None
-        shown = [] if card else [t for t, _ in self.notices]  # the start card says it all
-        self._notice_rects = draw_notices(self.screen, self.world_rect, self.fonts, shown)
-        if self.help:
-            rows = [(b.label, b.help) for b in self.hub.bindings] + list(inp.MOVE_HELP)
-            draw_help(self.screen, self.fonts, rows)
-
-    def _draw_halves(self) -> None:
-        """The comparison page: each robot's name, and its outcome banner, over its half."""
-        colours = (FIRST_COLOUR, SECOND_COLOUR)
-        for area, trial, colour in zip(self.view_rects, self.lives, colours, strict=True):
-            outcome = trial.runner.outcome if trial.runner is not None else None
-            if outcome is not None:
-                detail = None if outcome.success else trial.explain_outcome()
-                hint = "R: restart the page"
-                draw_banner(self.screen, area, self.fonts, outcome, hint, detail=detail)
-            draw_title(self.screen, area, self.fonts, TITLES.get(trial.robot, trial.robot), colour)
-        text = ""
-        if self.live.waiting:
-            text = "Space: run both   .: one step"
-        elif (self.paused or self.help) and not all(t.done for t in self.lives):
-            text = "Paused   Space: resume   .: one step"
-        if text:  # below the halves' titles
-            draw_strip(self.screen, self.world_rect, self.fonts, text, top=False)
-
-    def _draw_state(self) -> None:
-        """The start card of a waiting trial, the paused strip, or the outcome banner."""
-        live, area = self.live, self.world_rect
-        outcome = live.runner.outcome if live.runner is not None else None
-        if outcome is not None:
-            hint = "R: restart the page   Enter: next page" if self.touring else PLAY_AGAIN
-            detail = None if outcome.success else live.explain_outcome()
-            draw_banner(self.screen, area, self.fonts, outcome, hint, detail=detail)
-        elif live.waiting and self.touring:
-            text = "Walk or press Space" if live.interactive else "Space: run this page"
-            draw_strip(self.screen, area, self.fonts, f"{text}   .: one step")
-        elif live.waiting:
-            title, lines = start_card(live, self.scene)
-            top = True
-            if live.tick is not None and self.world.camera is not None:
-                _, y = self.world.camera.px(*live.tick.obs.tf_map_robot[:2])
-                top = y > area.centery  # the card goes where the team is not
-            draw_start_card(self.screen, area, self.fonts, title, lines, top=top)
-        elif self.paused or self.help:
-            draw_strip(self.screen, area, self.fonts, "Paused   Space: resume   .: one step")
+        """Draw the world, the panel (unless `panel` is False) and whatever sits on top
+        (`sandbox.ui.app_draw.draw_frame`)."""
+        draw_frame(self, panel)
 
     # --- the loop -----------------------------------------------------------------------
     def run(self) -> int:
