@@ -61,7 +61,8 @@ def draw_frame(app: App, panel: bool = True) -> None:
     app.notices = [(t, end) for t, end in app.notices if end > app.frame_no]
     card = app.live.waiting and not app.touring and app.twin is None
     shown = [] if card else [t for t, _ in app.notices]  # the start card says it all
-    app.notice_rects = draw_notices(app.screen, app.world_rect, app.fonts, shown)
+    clear = app.world.legend_right()  # the scale bar stays readable
+    app.notice_rects = draw_notices(app.screen, app.world_rect, app.fonts, shown, clear_right=clear)
     if app.help:
         rows = [(b.label, b.help) for b in app.hub.bindings] + list(inp.MOVE_HELP)
         draw_help(app.screen, app.fonts, rows)

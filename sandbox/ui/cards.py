@@ -168,15 +168,17 @@ def draw_notices(
     fonts: Fonts,
     notices: Sequence[str],
     theme: Theme = THEME,
+    clear_right: int = 0,
 ) -> list[pygame.Rect]:
-    """Short-lived messages (a pad plugged in, a safety stop) at the world view's bottom; the
-    rectangles drawn."""
+    """Short-lived messages (a pad plugged in, a safety stop) at the world view's bottom, to
+    the right of `clear_right` (px: the scale bar's end); the rectangles drawn."""
     y = area.bottom - 12
+    x = max(area.x, clear_right) + 16
     drawn = []
     for text in reversed(list(notices)[-3:]):
         img = fonts.render(fonts.normal, text, theme.text)
         y -= img.get_height() + 10
-        r = pygame.Rect(area.x + 16, y - 4, img.get_width() + 20, img.get_height() + 8)
+        r = pygame.Rect(x, y - 4, img.get_width() + 20, img.get_height() + 8)
         draw.rounded_panel(surf, r, (255, 255, 255, 230), theme.panel_edge, 8)
         surf.blit(img, (r.x + 10, r.y + 4))
         drawn.append(r)

@@ -156,6 +156,14 @@ class WorldRenderer:
         label = self.fonts.render(self.fonts.small, "goal", th.goal)
         surf.blit(label, (c[0] + r + 4, c[1] - label.get_height() // 2))
 
+    def legend_right(self) -> int:
+        """The x (px) where the scale bar's "1 m" label ends: what lies at the world view's
+        bottom left (0 before `fit`)."""
+        if self.camera is None:
+            return 0
+        label = self.fonts.render(self.fonts.small, "1 m", self.theme.text)
+        return int(14 + self.camera.length(1.0) + 6 + label.get_width())
+
     def _draw_scale_bar(self, surf: pygame.Surface, cam: Camera) -> None:
         th = self.theme
         x, y = 14, surf.get_height() - 18
