@@ -82,6 +82,8 @@ def test_registration_is_guarded() -> None:
     assert all(env_id in gym.registry for env_id in envs.ENV_IDS)
 
 
+# pettingzoo.test imports PettingZoo's own classic games, which warn of their old creation API
+@pytest.mark.filterwarnings("ignore:The old environment creation API:DeprecationWarning")
 def test_pettingzoo_api_and_seed_tests_pass() -> None:
     from pettingzoo.test import parallel_api_test, parallel_seed_test
 
