@@ -175,15 +175,19 @@ def carry_config() -> IcmpcConfig:
     * person_window 1 s: the person's velocity the rollouts start from is taken over the last
       second, so a person who walks in bursts (as on a keyboard) keeps their heading through
       the pauses; with the 0.1 s of the belief's estimate the plan saw them stop every pause.
-    Together: 356 of 360 trials succeed (the reference profile 337; before these, 348), the
-    team reaches the goal region at 17.7-18.0 s on average (reference 22.3-23.0 s), and the
-    released inference's belief drops below 0.1 bit at 9.4-10.1 s against 9.2-9.4 s (before
-    these, 11.2-11.8 s). Over the trials both profiles finish, it is 0.1-0.5 s later on average
-    (the median trial 0-0.2 s earlier): 1.3-2.0 s later from the side start, where the team
-    turns the stick in line and passes the box close (the reference profile swings it wide
-    along the workspace's edge, and reaches the goal region 6-8 s later), and -1.4 to +0.5 s
-    from behind and in front. People's mean acceleration rises from 0.7 to 0.9 m/s^2. w_ent =
-    1: at 2 and 3 the keyboard walker collides or is overruled (`tests/test_carry.py`).
+    The workspace cost rises over a band of 0.05 m inside the geofence's margins (0.15 m by
+    default), so from the side start the team may pass the box wide along the workspace's edge:
+    the released inference reads a wide pass sooner (below).
+    Together: 358 of 360 trials succeed (the reference profile 337; before these, 348; with the
+    band at 0.15, 356), the team reaches the goal region at 17.2-18.4 s on average (reference
+    22.3-23.0 s), and the released inference's belief drops below 0.1 bit at 9.3-10.2 s against
+    9.2-9.4 s (before these, 11.2-11.8 s). Over the trials both profiles finish, it is -0.2 to
+    +0.6 s later on average (+0.15 s over the five seeds; the median trial 0.1-0.3 s earlier):
+    0.4-2.0 s later from the side start, where the team passes the box closer than the
+    reference profile, which swings it wide along the edge (and reaches the goal region 6-8 s
+    later), and -1.2 to +0.5 s from behind and in front. People's mean acceleration rises
+    from 0.7 to 0.9-1.0 m/s^2. w_ent = 1: at 2 and 3 the keyboard walker collides or is
+    overruled (`tests/test_carry.py`).
 
     K = 1000 and T = 30 stay the default because the plan holds 15 Hz (66.7 ms) at them on a
     2-core laptop-class machine: on a quiet machine `bench/plan.py` times a plan at a median of
@@ -203,6 +207,7 @@ def carry_config() -> IcmpcConfig:
         w_ent=1.0,
         w_goal=3.3,
         w_bound=20.0,
+        band=0.05,
         clearance=0.2,
         temperature=0.15,
         side_margin=0.25,
