@@ -176,8 +176,9 @@ def carry_config() -> IcmpcConfig:
       second, so a person who walks in bursts (as on a keyboard) keeps their heading through
       the pauses; with the 0.1 s of the belief's estimate the plan saw them stop every pause.
     The workspace cost rises over a band of 0.05 m inside the geofence's margins (0.15 m by
-    default), so from the side start the team may pass the box wide along the workspace's edge:
-    the released inference reads a wide pass sooner (below).
+    default): from the side start the robot, 0.66 m from the edge, then has room to take the
+    team round the box on its own side, and does so in 88-100 % of those trials (79-87 % at
+    0.15), 0.4 m to the side about 1 s sooner and level with the box 0.4-0.7 s sooner (medians).
     Together: 358 of 360 trials succeed (the reference profile 337; before these, 348; with the
     band at 0.15, 356), the team reaches the goal region at 17.2-18.4 s on average (reference
     22.3-23.0 s), and the released inference's belief drops below 0.1 bit at 9.3-10.2 s against
