@@ -1,7 +1,7 @@
 """The side panel (trial, belief, planner, tuning, trial log) and the entropy trace. Pixels only;
 the data comes from a `Tick`'s decision info and from the app's state. The boxes over the world
 view (help, outcome banner, state strip, start card, tour caption, notices, `wrap`) are
-`sandbox.ui.cards`, importable from here too."""
+`sandbox.ui.cards`."""
 
 from __future__ import annotations
 
@@ -14,15 +14,6 @@ import numpy as np
 import pygame
 
 from sandbox.ui import draw
-from sandbox.ui.cards import (
-    draw_banner,
-    draw_caption,
-    draw_help,
-    draw_notices,
-    draw_start_card,
-    draw_strip,
-    wrap,
-)
 from sandbox.ui.theme import THEME, Colour, Fonts, Theme, lerp
 from sandbox.ui.view import Overlays, strategy_colour
 
@@ -32,15 +23,8 @@ __all__ = [
     "EntropyTrace",
     "HudState",
     "bits",
-    "draw_banner",
-    "draw_caption",
-    "draw_help",
-    "draw_notices",
     "draw_panel",
-    "draw_start_card",
-    "draw_strip",
     "draw_trace",
-    "wrap",
 ]
 
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import pygame
 
 from sandbox.ui import draw as prim
-from sandbox.ui.hud import draw_help, wrap
+from sandbox.ui.cards import draw_help, wrap
 from sandbox.ui.theme import THEME
 
 if TYPE_CHECKING:

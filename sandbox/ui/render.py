@@ -45,6 +45,8 @@ __all__ = [
     "strategy_name",
 ]
 
+SCALE_BAR_X, SCALE_LABEL_GAP = 14, 6  # px: the scale bar's left end, the gap to its label
+
 Point = tuple[float, float]
 STICK_WIDTH = 0.035  # m, drawn width of the stick
 
@@ -162,16 +164,17 @@ class WorldRenderer:
         if self.camera is None:
             return 0
         label = self.fonts.render(self.fonts.small, "1 m", self.theme.text)
-        return int(14 + self.camera.length(1.0) + 6 + label.get_width())
+        return int(SCALE_BAR_X + self.camera.length(1.0) + SCALE_LABEL_GAP + label.get_width())
 
     def _draw_scale_bar(self, surf: pygame.Surface, cam: Camera) -> None:
         th = self.theme
-        x, y = 14, surf.get_height() - 18
+        x, y = SCALE_BAR_X, surf.get_height() - 18
         n = cam.length(1.0)
         pygame.draw.line(surf, th.text, (x, y), (x + n, y), 3)
         for px in (x, x + n):
             pygame.draw.line(surf, th.text, (px, y - 5), (px, y + 5), 2)
-        surf.blit(self.fonts.render(self.fonts.small, "1 m", th.text), (x + n + 6, y - 7))
+        label = self.fonts.render(self.fonts.small, "1 m", th.text)
+        surf.blit(label, (x + n + SCALE_LABEL_GAP, y - 7))
         # the map frame: x right, y up (as on the lab floor's plan)
         ox, oy = x + 8, y - 30
         draw.arrow(surf, th.left, (ox, oy), (ox + 28, oy), 2, 7)

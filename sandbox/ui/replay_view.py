@@ -14,8 +14,9 @@ import pygame
 from sandbox import input as inp
 from sandbox.replay import ReplayTrack
 from sandbox.ui import draw
+from sandbox.ui.cards import draw_banner, draw_help
 from sandbox.ui.frames import FramePacer
-from sandbox.ui.hud import EntropyTrace, HudState, draw_banner, draw_help, draw_panel
+from sandbox.ui.hud import EntropyTrace, HudState, draw_panel
 from sandbox.ui.render import Overlays, View, WorldRenderer
 from sandbox.ui.theme import THEME, Fonts
 from sandbox.ui.tuning import KNOBS
